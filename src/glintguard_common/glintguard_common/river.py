@@ -1,0 +1,126 @@
+"""River geometry: a centerline polyline with a half-width at every vertex.
+
+Projection onto the centerline gives arc length s, signed lateral offset e
+(positive to the left of the flow direction) and the unit tangent; the water
+is every point with |e| ≤ half-width(s).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+
+@dataclass(frozen=True)
+class Projection:
+    s: np.ndarray  # arc length of the foot point [m]
+    lateral: np.ndarray  # signed offset, + left of the tangent [m]
+    tangent: np.ndarray  # (..., 2) unit tangent at the foot point
+    half_width: np.ndarray  # river half-width at the foot point [m]
+    segment: np.ndarray  # index of the foot point's segment (a hint for the next call)
+
+
+@dataclass(frozen=True, eq=False)
+class River:
+    centerline: np.ndarray  # (M, 2) vertices, in flow (survey) order
+    half_width: np.ndarray  # (M,)
+
+    def __post_init__(self) -> None:
+        c = np.asarray(self.centerline, dtype=float)
+        w = np.asarray(self.half_width, dtype=float)
+        if c.ndim != 2 or c.shape[1] != 2 or len(c) < 2 or w.shape != (len(c),):
+            raise ValueError("centerline must be (M>=2, 2) with one half-width per vertex")
+        if not (np.all(np.isfinite(c)) and np.all(np.isfinite(w)) and np.all(w > 0)):
+            raise ValueError("river geometry must be finite with positive half-widths")
+        if np.any(np.linalg.norm(np.diff(c, axis=0), axis=1) <= 0):
+            raise ValueError("centerline has repeated vertices")
+        object.__setattr__(self, "centerline", c)
+        object.__setattr__(self, "half_width", w)
+
+    @cached_property
+    def arc_length(self) -> np.ndarray:
+        seg = np.linalg.norm(np.diff(self.centerline, axis=0), axis=1)
+        return np.concatenate(([0.0], np.cumsum(seg)))
+
+    @property
+    def length(self) -> float:
+        return float(self.arc_length[-1])
+
+    @cached_property
+    def _tree(self) -> cKDTree:
+        return cKDTree(self.centerline)
+
+    def point_at(self, s: np.ndarray | float) -> np.ndarray:
+        s = np.clip(s, self.arc_length[0], self.length)
+        return np.stack([np.interp(s, self.arc_length, self.centerline[:, i]) for i in (0, 1)], axis=-1)
+
+    def half_width_at(self, s: np.ndarray | float) -> np.ndarray:
+        return np.interp(s, self.arc_length, self.half_width)
+
+    def banks(self) -> tuple[np.ndarray, np.ndarray]:
+        """Left and right bank polylines (M, 2)."""
+        t = np.gradient(self.centerline, axis=0)
+        t /= np.linalg.norm(t, axis=1, keepdims=True)
+        normal = np.stack((-t[:, 1], t[:, 0]), axis=1)
+        off = normal * self.half_width[:, None]
+        return self.centerline + off, self.centerline - off
+
+    def project(self, points: np.ndarray, near: np.ndarray | None = None) -> Projection:
+        """Project (..., 2 or 3) points onto the centerline (nearest segment).
+
+        ``near``: segment indices from a previous projection of points that have
+        moved less than a segment since; only the neighbouring segments are searched.
+        """
+        p = np.asarray(points, dtype=float)[..., :2]
+        shape = p.shape[:-1]
+        flat = p.reshape(-1, 2)
+        m = len(self.centerline)
+        if near is not None:
+            lo = np.clip(np.reshape(near, (-1, 1)) + np.arange(-1, 3), 0, m - 2)
+            a, t, seg_len = self.centerline[lo], self._unit_tangents[lo], self._segment_lengths[lo]
+        elif m <= 128:  # short polylines (windows): every segment at once
+            a = self.centerline[None, :-1]  # (1, S, 2)
+            t = self._unit_tangents[None]
+            seg_len = self._segment_lengths[None]
+            lo = None
+        else:  # the two segments at the nearest vertex
+            idx = self._tree.query(flat)[1]
+            lo = np.stack((np.clip(idx - 1, 0, m - 2), np.clip(idx, 0, m - 2)), axis=1)
+            a, t, seg_len = self.centerline[lo], self._unit_tangents[lo], self._segment_lengths[lo]
+        rel = flat[:, None, :] - a
+        along = np.clip(rel[..., 0] * t[..., 0] + rel[..., 1] * t[..., 1], 0.0, seg_len)
+        ex = rel[..., 0] - along * t[..., 0]
+        ey = rel[..., 1] - along * t[..., 1]
+        best = np.argmin(ex * ex + ey * ey, axis=1)
+        rows = np.arange(len(flat))
+        seg = best if lo is None else lo[rows, best]
+        tb = self._unit_tangents[seg]
+        lat = tb[:, 0] * ey[rows, best] - tb[:, 1] * ex[rows, best]
+        s = self.arc_length[seg] + along[rows, best]
+        return Projection(s.reshape(shape), lat.reshape(shape), tb.reshape(shape + (2,)),
+                          self.half_width_at(s).reshape(shape), seg.reshape(shape))
+
+    @cached_property
+    def _segment_lengths(self) -> np.ndarray:
+        return np.linalg.norm(np.diff(self.centerline, axis=0), axis=1)
+
+    @cached_property
+    def _unit_tangents(self) -> np.ndarray:
+        return np.diff(self.centerline, axis=0) / self._segment_lengths[:, None]
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        """True where the point lies over water (|lateral| ≤ half-width)."""
+        proj = self.project(points)
+        return np.abs(proj.lateral) <= proj.half_width
+
+    def window(self, s_center: float, half_length: float) -> River:
+        """The part of the river within ±half_length of arc length s_center (for hot paths)."""
+        lo = max(int(np.searchsorted(self.arc_length, s_center - half_length)) - 1, 0)
+        hi = min(int(np.searchsorted(self.arc_length, s_center + half_length)) + 1, len(self.centerline))
+        hi = max(hi, lo + 2)
+        sub = River(self.centerline[lo:hi], self.half_width[lo:hi])
+        sub.__dict__["arc_length"] = self.arc_length[lo:hi]
+        return sub

@@ -1,0 +1,1 @@
+"""River scenarios, closed-loop simulation, experiments, plots and the ``glintguard`` CLI."""

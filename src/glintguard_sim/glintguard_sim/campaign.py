@@ -1,0 +1,148 @@
+"""Monte Carlo campaigns: (family, seed) × algorithm flights in worker processes, and their tables.
+
+Results depend only on (family, seed, algorithm, configuration): each job
+builds its scenario from its seed, the noise generator is seeded from the
+scenario, and rows are sorted before they are written, so ``--workers`` never
+changes a number (except the measured step times).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from collections.abc import Iterable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from tqdm import tqdm
+
+from glintguard_sim.closed_loop import ALGORITHMS, SimConfig, run_episode
+from glintguard_sim.coverage import WaterRaster
+from glintguard_sim.scenario import Scenario, generate
+
+RUN_COLUMNS = ("scenario", "seed", "algorithm", "success", "collided", "reached_goal", "path_length_m",
+               "smoothness", "min_obstacle_distance_m", "mean_coverage_ratio", "peak_effective_coverage_m2",
+               "mean_effective_coverage_m2", "flight_time_s", "fallback_steps", "mean_step_ms", "p95_step_ms")
+SUMMARY_COLUMNS = ("scenario", "algorithm", "runs", "success_rate_pct", "collision_rate_pct", "path_length_m",
+                   "smoothness", "min_obstacle_distance_m", "mean_coverage_ratio", "peak_effective_coverage_m2",
+                   "mean_effective_coverage_m2", "mean_step_ms", "p95_step_ms")
+TRAJECTORY_HEADER = "t,x,y,z,vx,vy,vz,yaw,pitch"
+
+
+@dataclass(frozen=True)
+class Job:
+    family: str
+    seed: int
+    algorithms: tuple[str, ...]
+    config: SimConfig
+
+
+@dataclass
+class SeedResult:
+    scenario: Scenario
+    rows: list[dict]
+    trajectories: dict[str, np.ndarray]
+
+
+def run_seed(job: Job) -> SeedResult:
+    """Every algorithm on one scenario (the water raster is built once and shared)."""
+    scenario = generate(job.family, job.seed, job.config.envelope.cruise_speed)
+    water = WaterRaster.from_river(scenario.river)
+    rows, trajectories = [], {}
+    for algorithm in job.algorithms:
+        episode = run_episode(scenario, algorithm, job.config)
+        row = {"scenario": job.family, "seed": job.seed, "algorithm": algorithm}
+        row.update(episode.metrics(job.config.camera, water))
+        rows.append(row)
+        trajectories[algorithm] = episode.trajectory_rows()
+    return SeedResult(scenario, rows, trajectories)
+
+
+def run_jobs(jobs: list[Job], workers: int = 1, progress: bool = True,
+             on_result=None) -> list[SeedResult]:
+    """Run jobs (in ``workers`` processes when > 1); results in job order."""
+    bar = tqdm(total=len(jobs), desc="flights", unit="seed", disable=not progress, leave=False)
+    results: list[SeedResult] = []
+    if workers <= 1:
+        for job in jobs:
+            results.append(run_seed(job))
+            on_result and on_result(results[-1])
+            bar.update()
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            for result in pool.map(run_seed, jobs, chunksize=1):
+                results.append(result)
+                on_result and on_result(result)
+                bar.update()
+    bar.close()
+    return results
+
+
+def default_workers() -> int:
+    return max(1, min(2, os.cpu_count() or 1))
+
+
+def summarise(rows: Iterable[dict]) -> list[dict]:
+    """Means per (scenario, algorithm): the paper's Table 2 layout."""
+    groups: dict[tuple[str, str], list[dict]] = {}
+    for row in rows:
+        groups.setdefault((row["scenario"], row["algorithm"]), []).append(row)
+    order = {a: i for i, a in enumerate(ALGORITHMS)}
+    out = []
+    for (scenario, algorithm), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], 99))):
+        mean = lambda key: float(np.mean([r[key] for r in rs]))  # noqa: E731
+        out.append({
+            "scenario": scenario, "algorithm": algorithm, "runs": len(rs),
+            "success_rate_pct": 100.0 * mean("success"), "collision_rate_pct": 100.0 * mean("collided"),
+            **{k: mean(k) for k in SUMMARY_COLUMNS[5:]},
+        })
+    return out
+
+
+def write_csv(path: Path, rows: list[dict], columns: tuple[str, ...]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=columns, extrasaction="ignore")
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: _fmt(row[k]) for k in columns})
+
+
+def _fmt(value):
+    if isinstance(value, (bool, np.bool_)):
+        return int(value)
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return value
+
+
+def summary_markdown(summary: list[dict]) -> str:
+    """Table 2 of the paper, one block per scenario family."""
+    lines = []
+    for scenario in dict.fromkeys(r["scenario"] for r in summary):
+        lines += [f"### {scenario} ({next(r['runs'] for r in summary if r['scenario'] == scenario)} seeds)", "",
+                  "| Algorithm | Success Rate (%) | Avg Path Length (m) | Smoothness (S) | Min Obs Dist (m) "
+                  "| Mean coverage ratio | Peak eff. coverage (m²) | Mean step (ms) |",
+                  "|---|---|---|---|---|---|---|---|"]
+        for r in (r for r in summary if r["scenario"] == scenario):
+            lines.append(f"| {r['algorithm']} | {r['success_rate_pct']:.1f} | {r['path_length_m']:.1f} "
+                         f"| {r['smoothness']:.2f} | {r['min_obstacle_distance_m']:.2f} "
+                         f"| {r['mean_coverage_ratio']:.3f} | {r['peak_effective_coverage_m2']:.0f} "
+                         f"| {r['mean_step_ms']:.2f} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
+def save_seed(out: Path, result: SeedResult, mixed_families: bool = False) -> None:
+    """scenarios/<seed>.json and trajectories/<algorithm>_<seed>.csv; when one campaign
+    mixes families, <seed> is written <family>_<seed>."""
+    sc = result.scenario
+    name = f"{sc.family}_{sc.seed}" if mixed_families else str(sc.seed)
+    (out / "scenarios").mkdir(parents=True, exist_ok=True)
+    (out / "trajectories").mkdir(parents=True, exist_ok=True)
+    sc.save(out / "scenarios" / f"{name}.json")
+    for algorithm, traj in result.trajectories.items():
+        np.savetxt(out / "trajectories" / f"{algorithm}_{name}.csv", traj, delimiter=",",
+                   header=TRAJECTORY_HEADER, comments="", fmt="%.6g")

@@ -1,0 +1,142 @@
+"""One closed-loop flight: scenario truth → perception → planner → vehicle, at ΔT.
+
+The planner sees the obstacles expanded by the safety margin and, with
+``noise_sigma_m`` > 0, with Gaussian noise on their centres, drawn afresh
+every step from a generator seeded by the scenario alone (so every algorithm
+meets the same noise). Scoring always uses the truth.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from glintguard_common.camera import CAMERAS
+from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
+from ifds_planner.baselines import PIDConfig, PidPlanner, ifds_only_planner
+from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
+from ifds_planner.plan import Planner
+from ifds_planner.reference import CenterlineField
+
+from glintguard_sim import metrics
+from glintguard_sim.coverage import WaterRaster, coverage
+from glintguard_sim.scenario import FAMILIES, Scenario
+from glintguard_sim.vehicle import PointMassVehicle
+
+ALGORITHMS = ("pid", "ifds", "ifds_mpc")
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    envelope: FlightEnvelope = field(default_factory=FlightEnvelope)
+    mpc: MPCConfig = field(default_factory=MPCConfig)
+    pid: PIDConfig = field(default_factory=PIDConfig)
+    safety_margin_m: float = 6.0
+    noise_sigma_m: float = 0.0
+    camera: str = "paper"
+
+    def __post_init__(self) -> None:
+        if self.safety_margin_m < 0 or self.noise_sigma_m < 0:
+            raise ValueError("safety_margin_m and noise_sigma_m must be >= 0")
+        if self.camera not in CAMERAS:
+            raise ValueError(f"unknown camera {self.camera!r}; choose from {sorted(CAMERAS)}")
+
+
+@dataclass
+class Episode:
+    scenario: Scenario
+    algorithm: str
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    yaws: np.ndarray
+    step_s: np.ndarray
+    fallback_steps: int
+    reached_goal: bool
+    predicted_paths: list[np.ndarray] = field(default_factory=list, repr=False)
+
+    def trajectory_rows(self) -> np.ndarray:
+        """t, x, y, z, vx, vy, vz, yaw, pitch per control step."""
+        _, pitch = heading_and_path_angle(self.velocities)
+        return np.column_stack((self.times, self.positions, self.velocities, self.yaws, pitch))
+
+    def metrics(self, camera: str = "paper", water: WaterRaster | None = None) -> dict:
+        obs = self.scenario.obstacle_arrays()
+        gam = metrics.true_gammas(self.positions, self.times, obs)
+        collided = bool(gam.size and np.any(gam <= 1.0))
+        water = water or WaterRaster.from_river(self.scenario.river)
+        area, ratio = coverage(self.positions, self.yaws, self.times, CAMERAS[camera], water, obs)
+        dt = float(self.times[1] - self.times[0]) if len(self.times) > 1 else 0.1
+        return {
+            "success": bool(self.reached_goal and not collided),
+            "collided": collided,
+            "reached_goal": bool(self.reached_goal),
+            "path_length_m": metrics.path_length(self.positions),
+            "smoothness": metrics.smoothness(self.velocities, dt),
+            "min_obstacle_distance_m": metrics.min_obstacle_distance(self.positions, self.times, obs),
+            "mean_coverage_ratio": float(ratio.mean()),
+            "peak_effective_coverage_m2": float(area.max()),
+            "mean_effective_coverage_m2": float(area.mean()),
+            "flight_time_s": float(self.times[-1] - self.times[0]),
+            "fallback_steps": self.fallback_steps,
+            "mean_step_ms": float(self.step_s.mean() * 1e3),
+            "p95_step_ms": float(np.percentile(self.step_s, 95) * 1e3),
+        }
+
+
+def make_planner(algorithm: str, scenario: Scenario, cfg: SimConfig) -> Planner:
+    field_ = CenterlineField(scenario.river, cfg.envelope.cruise_speed, scenario.survey_altitude)
+    if algorithm == "pid":
+        return PidPlanner(field_, cfg.envelope, cfg.pid)
+    if algorithm == "ifds":
+        return ifds_only_planner(field_, cfg.envelope, cfg.mpc)
+    if algorithm == "ifds_mpc":
+        return IfdsMpcPlanner(field_, cfg.envelope, cfg.mpc)
+    raise ValueError(f"unknown algorithm {algorithm!r}; choose from {ALGORITHMS}")
+
+
+def initial_state(scenario: Scenario, speed: float) -> UAVState:
+    tan = scenario.river.project(scenario.start).tangent
+    return UAVState(0.0, scenario.start, np.append(tan * speed, 0.0), float(np.arctan2(tan[1], tan[0])))
+
+
+def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None,
+                keep_predictions: bool = False) -> Episode:
+    cfg = cfg or SimConfig()
+    env = cfg.envelope
+    planner = make_planner(algorithm, scenario, cfg)
+    truth = scenario.obstacle_arrays()
+    noise_rng = np.random.default_rng([FAMILIES.index(scenario.family), scenario.seed, 17])
+    vehicle = PointMassVehicle(env, initial_state(scenario, env.cruise_speed))
+    steps = int(round(scenario.time_limit / env.dt))
+    rec = np.empty((steps + 1, 7))
+    step_s = np.empty(steps)
+    predictions: list[np.ndarray] = []
+    fallback = 0
+    reached = False
+    s = vehicle.state
+    rec[0] = (s.t, *s.position, s.yaw, 0.0, 0.0)
+    vel = [s.velocity]
+    n = 0
+    for n in range(1, steps + 1):
+        perceived = truth.advanced(s.t).with_margin(cfg.safety_margin_m)
+        noise = noise_rng.normal(0.0, 1.0, (len(truth), 3)) * cfg.noise_sigma_m
+        noise[:, 2] = 0.0
+        if cfg.noise_sigma_m > 0:
+            perceived = perceived.with_centers(perceived.center + noise)
+        t0 = time.perf_counter()
+        result = planner.plan(s, perceived)
+        step_s[n - 1] = time.perf_counter() - t0
+        fallback += result.status.fallback_active
+        if keep_predictions:
+            predictions.append(result.predicted_path)
+        s = vehicle.step(result.setpoint, env.dt)
+        rec[n] = (s.t, *s.position, s.yaw, 0.0, 0.0)
+        vel.append(s.velocity)
+        if np.linalg.norm(s.position[:2] - scenario.goal[:2]) <= scenario.goal_radius:
+            reached = True
+            break
+    rec = rec[: n + 1]
+    return Episode(scenario, algorithm, rec[:, 0], rec[:, 1:4], np.array(vel), rec[:, 4], step_s[:n],
+                   fallback, reached, predictions)

@@ -1,0 +1,65 @@
+"""Effective coverage: camera footprint ∩ water ∩ not-shadow, per control step.
+
+The footprint is sampled on a regular grid of cells (docs/metrics.md); a cell
+counts when its centre lies over water (a raster of the river built once per
+scenario) and outside every true shadow, the horizontal section
+|x'/a|^{2p} + |y'/b|^{2q} ≤ 1 of each obstacle at that time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from glintguard_common.camera import Camera
+from glintguard_common.river import River
+from glintguard_common.superellipsoid import ObstacleArrays, to_body
+
+
+@dataclass(frozen=True)
+class WaterRaster:
+    origin: np.ndarray  # (2,) lower-left corner [m]
+    cell: float
+    mask: np.ndarray  # (ny, nx) bool
+
+    @classmethod
+    def from_river(cls, river: River, cell: float = 2.0, pad: float = 150.0) -> WaterRaster:
+        lo = river.centerline.min(axis=0) - pad
+        hi = river.centerline.max(axis=0) + pad
+        nx, ny = (np.ceil((hi - lo) / cell).astype(int))
+        xs = lo[0] + (np.arange(nx) + 0.5) * cell
+        ys = lo[1] + (np.arange(ny) + 0.5) * cell
+        gx, gy = np.meshgrid(xs, ys)
+        mask = river.contains(np.stack((gx, gy), axis=-1))
+        return cls(lo, cell, mask)
+
+    def lookup(self, xy: np.ndarray) -> np.ndarray:
+        ij = np.floor((xy - self.origin) / self.cell).astype(int)
+        ny, nx = self.mask.shape
+        ok = (ij[..., 0] >= 0) & (ij[..., 0] < nx) & (ij[..., 1] >= 0) & (ij[..., 1] < ny)
+        return ok & self.mask[np.clip(ij[..., 1], 0, ny - 1), np.clip(ij[..., 0], 0, nx - 1)]
+
+
+def shadow_mask(xy: np.ndarray, times: np.ndarray, obs: ObstacleArrays) -> np.ndarray:
+    """(T, n) True where the cell centre lies in a true shadow at that step's time."""
+    out = np.zeros(xy.shape[:2], dtype=bool)
+    if len(obs) == 0:
+        return out
+    centers, axes = obs.at(times)  # (T, K, 3)
+    pts = np.concatenate((xy, np.zeros(xy.shape[:2] + (1,))), axis=-1)  # (T, n, 3)
+    for k in range(len(obs)):
+        q = to_body(pts, centers[:, None, k:k + 1], obs.yaw[k:k + 1])[..., 0, :]  # (T, n, 3)
+        g = (np.abs(q[..., 0] / axes[:, None, k, 0]) ** (2 * obs.exponents[k, 0])
+             + np.abs(q[..., 1] / axes[:, None, k, 1]) ** (2 * obs.exponents[k, 1]))
+        out |= g <= 1.0
+    return out
+
+
+def coverage(positions: np.ndarray, yaws: np.ndarray, times: np.ndarray, camera: Camera,
+             water: WaterRaster, obs: ObstacleArrays) -> tuple[np.ndarray, np.ndarray]:
+    """Effective area [m²] and ratio to the footprint area, per step."""
+    cells, cell_area = camera.footprint_grid(positions, yaws)
+    valid = water.lookup(cells) & ~shadow_mask(cells, times, obs)
+    n = cells.shape[1]
+    ratio = valid.sum(axis=1) / n
+    return ratio * cell_area * n, ratio

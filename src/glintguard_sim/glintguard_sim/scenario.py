@@ -1,0 +1,200 @@
+"""River scenarios, deterministic from (family, seed), with a JSON form anyone can read.
+
+A river of about 500 m: its centerline y(x) and half-width w(x) are cubic
+splines through random control points every 100 m, resampled every 2 m of arc.
+Obstacles are 3-D super-ellipsoid shadow columns drifting with constant
+velocity and growing or shrinking linearly (clamped at 0.5 m):
+
+    centre(t) = centre0 + velocity·t,   semi_axes(t) = max(semi_axes0 + growth·t, 0.5)
+
+Families (the paper's §4.2.3 plus one for DFAA):
+* ``sparse``: 5–7 obstacles scattered across the river.
+* ``dense``: 12 obstacles crowded on and near the centerline, so that flying
+  the centerline collides.
+* ``narrow``: shadows along both banks leave a narrow clear channel over the
+  middle 40 % of the river (see glintguard_sim.narrow).
+Every obstacle is placed for the time t_ref = s/V0 at which a UAV at cruise
+speed reaches it; pairs near each other at those times keep a passable gap.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from glintguard_common.river import River
+from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M, ObstacleArrays, SuperEllipsoid
+from scipy.interpolate import CubicSpline
+
+FAMILIES = ("sparse", "dense", "narrow")
+SCHEMA = "glintguard.scenario/1"
+
+
+@dataclass(frozen=True)
+class Scenario:
+    family: str
+    seed: int
+    river: River
+    obstacles: tuple[SuperEllipsoid, ...]
+    start: np.ndarray
+    goal: np.ndarray
+    goal_radius: float
+    time_limit: float
+    survey_altitude: float
+
+    def obstacle_arrays(self) -> ObstacleArrays:
+        return ObstacleArrays.from_obstacles(list(self.obstacles))
+
+    def to_dict(self) -> dict:
+        return {
+            "schema": SCHEMA,
+            "family": self.family,
+            "seed": self.seed,
+            "frame": "ENU map frame, metres; z is height above the water surface",
+            "obstacle_model": {
+                "gamma": "sum_j |x'_j/(lambda_j*s_j(t))|^(2*e_j), x' = Rz(yaw)^T (P - centre(t)); "
+                         "inside if gamma <= 1 (true obstacles: lambda = 1)",
+                "centre": "centre(t) = centre0 + velocity * t",
+                "semi_axes": f"s(t) = max(semi_axes0 + growth * t, {MIN_SEMI_AXIS_M})",
+                "shadow_on_water": "the horizontal section: |x'/a|^(2p) + |y'/b|^(2q) <= 1",
+            },
+            "river": {"centerline": self.river.centerline.tolist(),
+                      "half_width": self.river.half_width.tolist(),
+                      "water": "points whose distance to the centerline polyline <= the half-width "
+                               "interpolated at the foot point"},
+            "start": self.start.tolist(), "goal": self.goal.tolist(),
+            "goal_radius_m": self.goal_radius, "time_limit_s": self.time_limit,
+            "survey_altitude_m": self.survey_altitude,
+            "obstacles": [{"id": o.obstacle_id, "centre0": o.center.tolist(), "yaw": o.yaw,
+                           "semi_axes0": o.semi_axes.tolist(), "exponents": o.exponents.tolist(),
+                           "velocity": o.velocity.tolist(), "growth": o.growth.tolist()}
+                          for o in self.obstacles],
+        }
+
+    @classmethod
+    def from_dict(cls, d: dict) -> Scenario:
+        if d.get("schema") != SCHEMA:
+            raise ValueError(f"not a {SCHEMA} document")
+        obstacles = tuple(SuperEllipsoid(center=o["centre0"], semi_axes=o["semi_axes0"], exponents=o["exponents"],
+                                         yaw=o["yaw"], velocity=o["velocity"], growth=o["growth"],
+                                         obstacle_id=o["id"]) for o in d["obstacles"])
+        return cls(d["family"], int(d["seed"]), River(np.array(d["river"]["centerline"]),
+                                                      np.array(d["river"]["half_width"])),
+                   obstacles, np.array(d["start"], float), np.array(d["goal"], float),
+                   float(d["goal_radius_m"]), float(d["time_limit_s"]), float(d["survey_altitude_m"]))
+
+    def save(self, path: str | Path) -> None:
+        Path(path).write_text(json.dumps(self.to_dict(), indent=1))
+
+    @classmethod
+    def load(cls, path: str | Path) -> Scenario:
+        return cls.from_dict(json.loads(Path(path).read_text()))
+
+
+def make_river(rng: np.random.Generator, length: float = 540.0, width_range=(60.0, 120.0),
+               meander: float = 35.0, spacing: float = 2.0) -> River:
+    xs = np.linspace(0.0, length, int(round(length / 100.0)) + 1)
+    ys = rng.uniform(-meander, meander, len(xs))
+    ys[0] = 0.0
+    ws = rng.uniform(*width_range, len(xs)) / 2.0
+    fy, fw = CubicSpline(xs, ys, bc_type="natural"), CubicSpline(xs, ws, bc_type="natural")
+    x = np.linspace(0.0, length, int(length * 4) + 1)
+    pts = np.stack((x, fy(x)), axis=1)
+    arc = np.concatenate(([0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))))
+    s = np.arange(0.0, arc[-1], spacing)
+    xr = np.interp(s, arc, x)
+    half = np.clip(fw(xr), width_range[0] / 2.0, width_range[1] / 2.0)
+    return River(np.stack((xr, fy(xr)), axis=1), half)
+
+
+@dataclass(frozen=True)
+class FamilySpec:
+    count: tuple[int, int]  # inclusive range
+    semi_axis: tuple[float, float]
+    lateral_sigma: float  # lateral offset ~ N(0, σ·half-width), clipped to ±1.1
+    speed: tuple[float, float]
+    growth: float  # |growth| ≤ this [m/s]
+    gap_m: float  # free horizontal gap kept between neighbouring obstacles
+
+
+SPECS = {
+    "sparse": FamilySpec((5, 7), (8.0, 16.0), 0.5, (0.2, 1.0), 0.06, 30.0),
+    "dense": FamilySpec((12, 12), (7.0, 14.0), 0.3, (0.2, 1.0), 0.06, 22.0),
+}
+
+
+def _sample_obstacle(rng: np.random.Generator, river: River, spec: FamilySpec, oid: int,
+                     s_range: tuple[float, float], cruise: float) -> tuple[SuperEllipsoid, float]:
+    s = rng.uniform(*s_range)
+    proj_pt = river.point_at(s)
+    i = min(int(np.searchsorted(river.arc_length, s)), len(river.centerline) - 2)
+    tan = river.centerline[i + 1] - river.centerline[i]
+    tan /= np.linalg.norm(tan)
+    normal = np.array([-tan[1], tan[0]])
+    lat = np.clip(rng.normal(0.0, spec.lateral_sigma), -1.1, 1.1) * river.half_width_at(s)
+    ref_xy = proj_pt + lat * normal
+    a, b = rng.uniform(*spec.semi_axis, 2)
+    p, q = rng.choice([1.0, 2.0], 2)
+    heading = rng.uniform(0, 2 * np.pi)
+    vel = rng.uniform(*spec.speed) * np.array([np.cos(heading), np.sin(heading), 0.0])
+    growth = rng.uniform(-spec.growth, spec.growth, 2)
+    t_ref = s / cruise
+    axes0 = np.array([a, b, 55.0]) - np.append(growth, 0.0) * t_ref
+    center0 = np.append(ref_xy, 80.0) - vel * t_ref
+    obs = SuperEllipsoid(center=center0, semi_axes=np.maximum(axes0, 1.0), exponents=[p, q, 2.0],
+                         yaw=float(rng.uniform(0, np.pi)), velocity=vel, growth=np.append(growth, 0.0),
+                         obstacle_id=oid)
+    return obs, t_ref
+
+
+def _radius(o: SuperEllipsoid, t: float) -> float:
+    """Radius of a vertical cylinder containing the obstacle at time t (super-ellipses with e ≥ 1
+    lie inside their bounding box)."""
+    ax = o.at(t).semi_axes
+    return float(np.hypot(ax[0], ax[1]))
+
+
+def _compatible(o: SuperEllipsoid, t_ref: float, placed: list[tuple[SuperEllipsoid, float]],
+                start: np.ndarray, goal: np.ndarray, goal_time: float, gap: float) -> bool:
+    for pt, t in ((start, 0.0), (goal, goal_time)):
+        if np.linalg.norm(o.at(t).center[:2] - pt[:2]) < _radius(o, t) + 40.0:
+            return False
+    for other, t_other in placed:
+        for t in np.linspace(min(t_ref, t_other) - 6.0, max(t_ref, t_other) + 6.0, 7):
+            t = max(t, 0.0)
+            d = np.linalg.norm(o.at(t).center[:2] - other.at(t).center[:2])
+            if d < _radius(o, t) + _radius(other, t) + gap and abs(t_ref - t_other) < 15.0:
+                return False
+    return True
+
+
+def generate(family: str, seed: int, cruise_speed: float = 10.0, altitude: float = 100.0) -> Scenario:
+    """The scenario of (family, seed): the same inputs always give the same scenario."""
+    if family not in FAMILIES:
+        raise ValueError(f"unknown scenario family {family!r}; choose from {FAMILIES}")
+    if seed < 0:
+        raise ValueError("seed must be >= 0")
+    rng = np.random.default_rng([FAMILIES.index(family), seed])
+    river = make_river(rng)
+    start = np.append(river.point_at(20.0), altitude)
+    goal = np.append(river.point_at(river.length - 20.0), altitude)
+    time_limit = 2.0 * river.length / cruise_speed + 20.0
+    if family == "narrow":
+        from glintguard_sim.narrow import narrow_obstacles
+
+        obstacles = narrow_obstacles(river, cruise_speed)
+    else:
+        spec = SPECS[family]
+        target = int(rng.integers(spec.count[0], spec.count[1] + 1))
+        placed: list[tuple[SuperEllipsoid, float]] = []
+        goal_time = (river.length - 40.0) / cruise_speed
+        for _ in range(4000):
+            if len(placed) == target:
+                break
+            obs, t_ref = _sample_obstacle(rng, river, spec, len(placed), (70.0, river.length - 70.0), cruise_speed)
+            if _compatible(obs, t_ref, placed, start, goal, goal_time, spec.gap_m):
+                placed.append((obs, t_ref))
+        obstacles = tuple(o for o, _ in placed)
+    return Scenario(family, seed, river, tuple(obstacles), start, goal, 15.0, time_limit, altitude)

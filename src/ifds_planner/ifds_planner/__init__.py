@@ -1,0 +1,1 @@
+"""IFDS + MPC path planner with PID and IFDS-only baselines (no ROS)."""

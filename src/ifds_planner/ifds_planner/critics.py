@@ -1,0 +1,128 @@
+"""Cost terms of the receding-horizon optimisation (eq. 3-12 … 3-16), one class each.
+
+Every critic has ``score(rollout) -> (C,)``, with C the number of candidates;
+``np.inf`` marks a violated hard constraint. J = Σ weight · score.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from glintguard_common.state import wrap_angle
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """Predicted motion of C candidates over N steps."""
+
+    positions: np.ndarray  # (C, N+1, 3), index 0 = now
+    velocities: np.ndarray  # (C, N+1, 3)
+    reference: np.ndarray  # (C, N, 3) reference field u_i along the rollout
+    heading: np.ndarray  # (C, N+1) ψ
+    path_angle: np.ndarray  # (C, N+1) θ
+    gammas: np.ndarray  # (C, N, K) Γ_w(P_i), i = 1 … N, predicted obstacles
+    gamma_now: np.ndarray  # (K,) Γ_w(P_0)
+    lookahead_gammas: np.ndarray  # (C, L, K) Γ beyond the horizon along the terminal velocity
+    progress: np.ndarray  # (C,) arc length gained along the river [m]
+    terminal_lateral: np.ndarray  # (C,) |lateral offset| / half-width at P_N
+    switches: np.ndarray  # (C,) parameters (sides, ρ, σ, speed) changed since the last cycle
+
+
+@dataclass(frozen=True)
+class TrackingCritic:
+    """T_k = Σ (1 − cos∠(u_i, u'_i)) (eq. 3-13): reference vs. predicted velocity."""
+
+    def score(self, r: Rollout) -> np.ndarray:
+        v = r.velocities[:, 1:]
+        dot = np.sum(v * r.reference, axis=-1)
+        norm = np.linalg.norm(v, axis=-1) * np.linalg.norm(r.reference, axis=-1)
+        return np.sum(1.0 - dot / np.maximum(norm, 1e-9), axis=-1)
+
+
+@dataclass(frozen=True)
+class ObstacleCritic:
+    """A_k = Σ_w Σ_i φ(Γ_w(P_i)) (eq. 3-14/3-15), Γ ≤ 1 infeasible.
+
+    φ = 1/(Γ−1) − 1/(γ_safe−1) inside the safety shell 1 < Γ ≤ γ_safe, 0 beyond:
+    the paper's 1/(Γ−1) shifted so that φ is continuous at γ_safe.
+    A UAV already inside an (expanded) obstacle, Γ_w(P_0) ≤ 1, cannot satisfy
+    Γ > 1 at once; for that obstacle the constraint becomes "no deeper than
+    now", Γ_w(P_i) ≥ Γ_w(P_0), so that the way out stays feasible.
+    """
+
+    gamma_safe: float = 1.2
+
+    def score(self, r: Rollout) -> np.ndarray:
+        g = r.gammas
+        if g.shape[-1] == 0:
+            return np.zeros(g.shape[0])
+        shell = (g > 1.0) & (g <= self.gamma_safe)
+        phi = np.where(shell, 1.0 / np.maximum(g - 1.0, 1e-9) - 1.0 / (self.gamma_safe - 1.0), 0.0)
+        cost = phi.sum(axis=(1, 2))
+        floor = np.minimum(r.gamma_now, 1.0)
+        bad = np.any(np.where(floor < 1.0, g < floor, g <= 1.0), axis=(1, 2))
+        return np.where(bad, np.inf, cost)
+
+
+@dataclass(frozen=True)
+class SmoothnessCritic:
+    """S_k = Σ μ1|ψ_{i+1} − ψ_i| + μ2|θ_{i+1} − θ_i| (eq. 3-16), or with ``squared`` the
+    discrete form of the evaluation metric, Σ (μ1 Δψ² + μ2 Δθ²)/ΔT ≈ ∫ μ1ψ̇² + μ2θ̇² dt.
+
+    The sum of |Δψ| is the total heading change, the same for a sharp and a
+    gentle turn through the same angle; the squared form prefers the gentle one.
+    """
+
+    mu_heading: float = 1.0
+    mu_path_angle: float = 1.0
+    squared: bool = True
+    dt: float = 0.1
+
+    def score(self, r: Rollout) -> np.ndarray:
+        dpsi = wrap_angle(np.diff(r.heading, axis=1))
+        dth = np.diff(r.path_angle, axis=1)
+        if self.squared:
+            return np.sum(self.mu_heading * dpsi**2 + self.mu_path_angle * dth**2, axis=1) / self.dt
+        return np.sum(self.mu_heading * np.abs(dpsi) + self.mu_path_angle * np.abs(dth), axis=1)
+
+
+@dataclass(frozen=True)
+class EnvelopeCritic:
+    """Hard limits of eq. 3-6: turn rate, flight-path angle, altitude (0 or ∞)."""
+
+    max_heading_step: float  # ω_max·ΔT
+    min_path_angle: float
+    max_path_angle: float
+    min_altitude: float
+    max_altitude: float
+
+    def score(self, r: Rollout) -> np.ndarray:
+        tol = 1e-9
+        dpsi = np.abs(wrap_angle(np.diff(r.heading, axis=1)))
+        th = r.path_angle[:, 1:]
+        z = r.positions[:, 1:, 2]
+        bad = (np.any(dpsi > self.max_heading_step + tol, axis=1)
+               | np.any((th < self.min_path_angle - tol) | (th > self.max_path_angle + tol), axis=1)
+               | np.any((z < self.min_altitude - tol) | (z > self.max_altitude + tol), axis=1))
+        return np.where(bad, np.inf, 0.0)
+
+
+@dataclass(frozen=True)
+class TerminalCritic:
+    """Terminal term (Assumption 4): progress shortfall, end-of-window lateral offset,
+    obstacles met just beyond the window, and a hysteresis cost per parameter
+    changed since the last cycle (no chattering between near-equal candidates)."""
+
+    nominal_progress: float  # N·V0·ΔT [m]
+    w_progress: float = 1.0
+    w_lateral: float = 0.5
+    w_lookahead: float = 2.0
+    w_switch: float = 0.5
+
+    def score(self, r: Rollout) -> np.ndarray:
+        shortfall = np.clip(1.0 - r.progress / self.nominal_progress, 0.0, None)
+        look = r.lookahead_gammas
+        blocked = np.sum(look <= 1.0, axis=(1, 2)) if look.shape[-1] else 0.0
+        return (self.w_progress * shortfall + self.w_lateral * r.terminal_lateral**2
+                + self.w_lookahead * blocked + self.w_switch * r.switches)

@@ -1,0 +1,104 @@
+"""Interfered Fluid Dynamical System modulation, canonical form (Yao, Wang & Su 2015).
+
+For obstacle k with boundary function Γ_k, normal n = ∇Γ_k and a unit tangent t,
+
+    M_k = I − n nᵀ / (|Γ_k|^{1/ρ_k} nᵀn) + t nᵀ / (|Γ_k|^{1/σ_k} ‖t‖ ‖n‖),
+
+ρ_k the repulsive and σ_k the tangential reaction coefficient. The tangent is
+t = cos θ_k t̂₁ + sin θ_k t̂₂ in the tangent plane, with t₁ = [Γ_y, −Γ_x, 0]
+(horizontal; flying into the obstacle, θ = 0 deflects along −t₁ and passes
+it counter-clockwise seen from above, θ = π clockwise) and t₂ = [Γ_xΓ_z, Γ_yΓ_z, −(Γ_x²+Γ_y²)] (over/under).
+
+Several obstacles combine with the weights
+ω_k = Π_{i≠k} (Γ_i − 1)/((Γ_k − 1) + (Γ_i − 1)), normalised to sum to 1
+(the full product over i ≠ k), and moving obstacles with velocity v_k enter
+as ū = Σ_k ω_k [M_k (u − v_k) + v_k] (eq. 3-8), then ū is scaled to speed V0
+(the paper's β).
+
+Why not the paper's eq. 3-9 (M = I − ω n nᵀ + Γ t nᵀ/ρ): its tangential term
+grows with Γ, so the disturbance does not vanish far from the obstacle, and
+its normal term does not cancel the inward flow at the surface (nᵀū ≠ 0 at
+Γ = 1), so the flow can enter the obstacle. The canonical form has both
+properties, which our tests check.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from glintguard_common.superellipsoid import gamma_and_grad
+
+EPS = 1e-9
+
+
+def tangent(n: np.ndarray, cos_t: np.ndarray, sin_t: np.ndarray) -> np.ndarray:
+    """Unit t = cos θ t̂₁ + sin θ t̂₂ (..., K, 3) in the plane normal to n (..., K, 3).
+
+    ‖t₁‖ = h = ‖(n_x, n_y)‖ and ‖t₂‖ = h‖n‖, so no norm is taken. At a pole
+    (n vertical) t₁ is undefined and t reduces to its vertical part, 0 for θ ∈ {0, π}.
+    """
+    h2 = n[..., 0] ** 2 + n[..., 1] ** 2
+    nrm = np.sqrt(h2 + n[..., 2] ** 2)
+    hs = np.sqrt(np.maximum(h2, (EPS * np.maximum(nrm, EPS)) ** 2))
+    t = n[..., _SWAP_XY] * _T1_SIGN * (cos_t / hs)[..., None]  # cos θ · t₁/‖t₁‖
+    if np.any(sin_t):
+        t2 = n * (n[..., 2:3] / hs[..., None])
+        t2[..., 2] = -hs
+        t += t2 * (sin_t / np.maximum(nrm, EPS))[..., None]
+    return t
+
+
+_SWAP_XY = np.array([1, 0, 2])
+_T1_SIGN = np.array([1.0, -1.0, 0.0])
+
+
+def obstacle_weights(g: np.ndarray) -> np.ndarray:
+    """ω_k (..., K) from Γ (..., K): ω_k ∝ Π_{i≠k} (Γ_i−1)/((Γ_k−1)+(Γ_i−1)), normalised.
+
+    The i = k factor of the product over all i is 1/2 for every k, so the
+    product over all i, normalised, is the same weight.
+    """
+    if g.shape[-1] == 1:
+        return np.ones_like(g)
+    d = np.maximum(g - 1.0, EPS)
+    w = np.prod(d[..., None, :] / (d[..., :, None] + d[..., None, :]), axis=-1)
+    return w / np.sum(w, axis=-1, keepdims=True)
+
+
+def modulate(points: np.ndarray, u: np.ndarray, obs, center: np.ndarray, axes: np.ndarray,
+             rho: np.ndarray, sigma: np.ndarray, theta: np.ndarray, speed: float | np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Modulated velocity ū (..., 3) at points (..., 3) for reference u (..., 3).
+
+    ``obs`` gives the K obstacles' yaw, exponents and velocity; ``center`` and
+    ``axes`` (K, 3) their (predicted) geometry now; ``rho``, ``sigma``, ``theta``
+    broadcast to (..., K). Returns (ū, Γ) with Γ (..., K). With K = 0, ū = u scaled.
+    """
+    speed = np.asarray(speed, dtype=float)
+    if len(obs) == 0:
+        norm = np.sqrt(np.sum(u * u, axis=-1, keepdims=True))
+        return u / np.maximum(norm, EPS) * (speed[..., None] if speed.ndim else speed), np.zeros(points.shape[:-1] + (0,))
+    g, n = gamma_and_grad(points, obs, center=center, axes=axes)
+    w = u[..., None, :] - obs.velocity  # (..., K, 3) flow relative to each obstacle
+    nx, ny, nz = n[..., 0], n[..., 1], n[..., 2]
+    nn = np.maximum(nx * nx + ny * ny + nz * nz, EPS)
+    nw = nx * w[..., 0] + ny * w[..., 1] + nz * w[..., 2]
+    lg = np.log(np.maximum(g, EPS))
+    normal_term = nw / (np.exp(lg / rho) * nn)
+    tangent_term = nw / (np.exp(lg / sigma) * np.sqrt(nn))
+    t = tangent(n, np.cos(theta), np.sin(theta))
+    weights = obstacle_weights(g)
+    # Σ_k ω_k [M_k (u − v_k) + v_k] = u + Σ_k ω_k [(tangent term) t − (normal term) n]
+    ubar = u + np.matmul(weights[..., None, :], tangent_term[..., None] * t - normal_term[..., None] * n)[..., 0, :]
+    return _normalise(ubar, t, weights, speed), g
+
+
+def _normalise(v: np.ndarray, t: np.ndarray, weights: np.ndarray, speed: np.ndarray) -> np.ndarray:
+    """v scaled to ``speed`` (the paper's β); at a stagnation point (v ≈ 0) the
+    dominant obstacle's tangent t instead."""
+    norm = np.sqrt(v[..., 0] ** 2 + v[..., 1] ** 2 + v[..., 2] ** 2)[..., None]
+    if np.any(norm <= 1e-6):
+        k_dom = np.argmax(weights, axis=-1)
+        t_dom = np.take_along_axis(t, k_dom[..., None, None], axis=-2)[..., 0, :]
+        v = np.where(norm > 1e-6, v, t_dom)
+        norm = np.sqrt(v[..., 0] ** 2 + v[..., 1] ** 2 + v[..., 2] ** 2)[..., None]
+    return v / np.maximum(norm, EPS) * (speed[..., None] if speed.ndim else speed)

@@ -1,0 +1,233 @@
+"""IFDS + receding-horizon optimisation (paper §3.4, eq. 3-11 … 3-16).
+
+Each cycle, for the K obstacles in range, C candidate IFDS parameter sets
+(ρ_k, σ_k, θ_k per obstacle, and a speed scale) are rolled out N steps of ΔT
+through the modulated field and a vehicle model with the envelope's limits,
+against the obstacles' predicted motion. The critics score each rollout;
+infeasible ones cost ∞; the first step of the cheapest becomes the setpoint.
+All candidates × obstacles are evaluated at once in numpy: the only Python
+loop is over the N horizon steps.
+
+Candidates: the grid ρ ∈ ρ₀·rho_scales × σ ∈ sigma_values × speed_scales ×
+both passing sides (θ ∈ {0, π}) of the ``enumerated_sides`` nearest
+obstacles; the other obstacles keep their base side: the side chosen in an
+earlier cycle once the UAV came close (Γ < latch_gamma), else the natural
+side, away from the obstacle's centre as seen now.
+
+Fallback when every candidate is infeasible: fly the first step of the
+candidate with the best clearance (largest min Γ over the window) at
+``fallback_speed_scale`` · V0, and report it.
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from glintguard_common.state import FlightEnvelope, Setpoint, UAVState, heading_and_path_angle, wrap_angle
+from glintguard_common.superellipsoid import ObstacleArrays, gamma
+
+from ifds_planner.critics import (EnvelopeCritic, ObstacleCritic, Rollout, SmoothnessCritic,
+                                  TerminalCritic, TrackingCritic)
+from ifds_planner.ifds import modulate
+from ifds_planner.plan import PlannerStatus, PlanResult, steer_velocity
+from ifds_planner.reference import CenterlineField
+
+
+@dataclass(frozen=True)
+class MPCConfig:
+    horizon: int = 20  # N (Table 1)
+    gamma_safe: float = 1.2  # γ_safe (Table 1)
+    rho: float = 1.5  # ρ₀ (Table 1)
+    sigma: float = 1.0  # σ₀
+    rho_scales: tuple[float, ...] = (0.5, 1.0, 2.0)
+    sigma_values: tuple[float, ...] = (0.5, 1.5)
+    speed_scales: tuple[float, ...] = (1.0, 0.6)
+    enumerated_sides: int = 2
+    max_obstacles: int = 8
+    influence_range_m: float = 80.0
+    w_tracking: float = 0.4  # λ1
+    w_obstacle: float = 0.3  # λ2
+    w_smooth: float = 0.3  # λ3
+    mu_heading: float = 1.0  # μ1
+    mu_path_angle: float = 1.0  # μ2
+    squared_smoothness: bool = True  # S as Σ Δψ²/ΔT (the evaluation metric) instead of Σ |Δψ|
+    w_terminal: float = 1.0
+    lookahead_m: tuple[float, ...] = (10.0, 20.0, 30.0)
+    fallback_speed_scale: float = 0.5
+    latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
+
+    def __post_init__(self) -> None:
+        if not 1 <= self.horizon <= 200:
+            raise ValueError("horizon must be in [1, 200]")
+        if self.gamma_safe <= 1.0:
+            raise ValueError("gamma_safe must exceed 1")
+        weights = (self.w_tracking, self.w_obstacle, self.w_smooth)
+        if min(weights) < 0 or abs(sum(weights) - 1.0) > 1e-6:
+            raise ValueError("λ1, λ2, λ3 must be non-negative and sum to 1 (eq. 3-12)")
+        grids = (self.rho_scales, self.sigma_values, self.speed_scales)
+        if self.rho <= 0 or self.sigma <= 0 or not all(g and min(g) > 0 for g in grids):
+            raise ValueError("ρ, σ and their candidate grids must be positive and non-empty")
+        if not 0 < self.fallback_speed_scale <= 1 or self.max_obstacles < 1 or self.enumerated_sides < 0:
+            raise ValueError("invalid fallback_speed_scale, max_obstacles or enumerated_sides")
+
+
+def obstacle_on_left(position: np.ndarray, heading: np.ndarray, centers: np.ndarray) -> np.ndarray:
+    """True where an obstacle's centre lies left of the line of travel (seen from above)."""
+    d = centers[:, :2] - position[:2]
+    return heading[0] * d[:, 1] - heading[1] * d[:, 0] > 0
+
+
+def natural_sides(position: np.ndarray, heading: np.ndarray, centers: np.ndarray) -> np.ndarray:
+    """θ ∈ {0, π} per obstacle that passes it on the side away from its centre.
+
+    Flying into an obstacle (nᵀu < 0), θ = 0 deflects along −t₁, to the right of
+    the direction of travel: the natural side for an obstacle on the left.
+    """
+    return np.where(obstacle_on_left(position, heading, centers), 0.0, np.pi)
+
+
+class IfdsMpcPlanner:
+    name = "ifds_mpc"
+
+    def __init__(self, field: CenterlineField, envelope: FlightEnvelope, config: MPCConfig | None = None,
+                 optimise: bool = True) -> None:
+        self.field = field
+        self.envelope = envelope
+        self.config = config or MPCConfig()
+        self.optimise = optimise
+        c = self.config
+        self.critics = [
+            (c.w_tracking, TrackingCritic()),
+            (c.w_obstacle, ObstacleCritic(c.gamma_safe)),
+            (c.w_smooth, SmoothnessCritic(c.mu_heading, c.mu_path_angle, c.squared_smoothness, envelope.dt)),
+            (1.0, EnvelopeCritic(envelope.max_turn_rate * envelope.dt, envelope.min_flight_path_angle,
+                                 envelope.max_flight_path_angle, envelope.min_altitude, envelope.max_altitude)),
+            (c.w_terminal, TerminalCritic(c.horizon * envelope.cruise_speed * envelope.dt)),
+        ]
+        # (ρ, σ, speed scale) grid, ρ slowest; the same for every cycle
+        self._grid = np.array(list(itertools.product([c.rho * r for r in c.rho_scales], c.sigma_values,
+                                                     c.speed_scales)))
+        self._sides: dict[int, float] = {}
+        self._last: np.ndarray | None = None
+
+    def reset(self) -> None:
+        self._sides.clear()
+        self._last = None
+
+    # -- candidates -----------------------------------------------------------------
+    def _in_range(self, position: np.ndarray, obs: ObstacleArrays) -> ObstacleArrays:
+        if len(obs) == 0:
+            return obs
+        reach = np.linalg.norm(obs.center[:, :2] - position[:2], axis=1) - np.max(
+            obs.semi_axes[:, :2] * obs.expansion[:, :2], axis=1)
+        order = np.argsort(reach)
+        keep = order[reach[order] < self.config.influence_range_m][: self.config.max_obstacles]
+        return obs.subset(keep)
+
+    def candidates(self, state: UAVState, obs: ObstacleArrays) -> dict[str, np.ndarray]:
+        """Parameter arrays rho, sigma, theta (C, K), speed (C,), and switches (C,): how
+        many of them differ from the base sides and the last cycle's (ρ, σ, speed)."""
+        c = self.config
+        k = len(obs)
+        base = natural_sides(state.position, self._heading_vector(state), obs.center)
+        for j, oid in enumerate(obs.ids):
+            base[j] = self._sides.get(int(oid), base[j])
+        if not self.optimise:
+            grid = np.array([[c.rho, c.sigma, 1.0]])
+            flips = np.zeros((1, 0))
+        else:
+            grid = self._grid if k else self._grid[: len(c.speed_scales)]  # ρ, σ moot without obstacles
+            flips = np.array(list(itertools.product((0.0, np.pi), repeat=min(c.enumerated_sides, k))))
+            flips = flips.reshape(len(flips), -1)
+        g = np.repeat(grid, len(flips), axis=0)  # (C, 3)
+        theta = np.tile(base, (len(g), 1))
+        theta[:, : flips.shape[1]] = np.mod(theta[:, : flips.shape[1]] + np.tile(flips, (len(grid), 1)), 2 * np.pi)
+        switches = np.sum(theta != base, axis=1)
+        if self._last is not None:
+            switches = switches + np.sum(g != self._last, axis=1)
+        return {"rho": np.repeat(g[:, :1], k, axis=1), "sigma": np.repeat(g[:, 1:2], k, axis=1),
+                "theta": theta, "speed": g[:, 2], "switches": switches, "grid": g}
+
+    def _heading_vector(self, state: UAVState) -> np.ndarray:
+        v = state.velocity
+        if np.hypot(v[0], v[1]) > 0.5:
+            return v
+        return self.field(state.position[None])[0]
+
+    # -- rollout --------------------------------------------------------------------
+    def rollout(self, state: UAVState, obs: ObstacleArrays, params: dict[str, np.ndarray],
+                altitude_target: float | None) -> Rollout:
+        env, n = self.envelope, self.config.horizon
+        dt = env.dt
+        speed = env.cruise_speed * params["speed"]
+        n_cand = len(speed)
+        centers, axes = obs.at(dt * np.arange(n + 1))  # (N+1, K, 3)
+        s0 = float(self.field.river.project(state.position).s)
+        river = self.field.river.window(s0, n * env.max_speed * dt + 30.0)
+        pos = np.empty((n_cand, n + 1, 3))
+        vel = np.empty((n_cand, n + 1, 3))
+        ref = np.empty((n_cand, n, 3))
+        pos[:, 0] = state.position
+        vel[:, 0] = state.velocity
+        p, v = pos[:, 0].copy(), vel[:, 0].copy()
+        proj = river.project(p)
+        for i in range(n):
+            u = self.field(p, altitude=altitude_target, projection=proj) * params["speed"][:, None]
+            ubar, _ = modulate(p, u, obs, centers[i], axes[i], params["rho"], params["sigma"],
+                               params["theta"], speed)
+            v = steer_velocity(v, ubar, env.max_turn_rate * dt, env.min_flight_path_angle,
+                               env.max_flight_path_angle, env.max_acceleration * dt)
+            p = p + v * dt
+            proj = river.project(p, near=proj.segment)
+            ref[:, i], pos[:, i + 1], vel[:, i + 1] = u, p, v
+        heading, path_angle = heading_and_path_angle(vel)
+        gam = gamma(pos[:, 1:], obs, center=centers[1:], axes=axes[1:])
+        # beyond the window: straight on along the terminal velocity
+        look_d = np.array(self.config.lookahead_m)
+        vhat = v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-9)
+        look_pts = p[:, None] + look_d[None, :, None] * vhat[:, None]
+        look_c, look_a = obs.at(n * dt + look_d / env.cruise_speed)
+        look_g = gamma(look_pts, obs, center=look_c, axes=look_a)
+        g_now = gamma(state.position, obs, center=centers[0], axes=axes[0])
+        return Rollout(pos, vel, ref, heading, path_angle, gam, g_now, look_g, proj.s - s0,
+                       np.abs(proj.lateral) / proj.half_width, params["switches"])
+
+    def score(self, rollout: Rollout) -> np.ndarray:
+        total = np.zeros(rollout.positions.shape[0])
+        for weight, critic in self.critics:
+            total = total + weight * critic.score(rollout)
+        return total
+
+    # -- one cycle ------------------------------------------------------------------
+    def plan(self, state: UAVState, obstacles: ObstacleArrays,
+             altitude_target: float | None = None) -> PlanResult:
+        t0 = time.perf_counter()
+        obs = self._in_range(state.position, obstacles)
+        params = self.candidates(state, obs)
+        roll = self.rollout(state, obs, params, altitude_target)
+        cost = self.score(roll)
+        feasible = bool(np.any(np.isfinite(cost)))
+        if feasible:
+            best = int(np.argmin(cost))
+            scale = 1.0
+        else:
+            clearance = roll.gammas.min(axis=(1, 2)) if len(obs) else np.zeros(len(cost))
+            best = int(np.argmax(clearance))
+            scale = self.config.fallback_speed_scale
+        if self.optimise:
+            self._last = params["grid"][best]
+        engaged = roll.gamma_now < self.config.latch_gamma
+        for j, oid in enumerate(obs.ids):
+            if engaged[j]:
+                self._sides[int(oid)] = float(params["theta"][best, j])
+        vel = roll.velocities[best, 1] * scale
+        pos = state.position + vel * self.envelope.dt
+        setpoint = Setpoint(state.t + self.envelope.dt, pos, vel, float(np.arctan2(vel[1], vel[0])),
+                            yaw_rate=float(wrap_angle(roll.heading[best, 1] - roll.heading[best, 0]) / self.envelope.dt))
+        mode = "fallback" if not feasible else ("avoid" if len(obs) else "track")
+        status = PlannerStatus(mode, feasible, not feasible, time.perf_counter() - t0, len(cost),
+                               float(cost[best]) if feasible else float("inf"))
+        return PlanResult(setpoint, status, roll.positions[best])

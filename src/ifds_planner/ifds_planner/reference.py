@@ -1,0 +1,75 @@
+"""Reference (undisturbed) velocity fields u(P) that IFDS modulates (paper §4.2.1).
+
+* ``CenterlineField``: river-centerline tangent with lateral correction, a
+  vector-field path follower (Nelson et al. 2007): commanded course
+  χ = χ_path − χ_∞·(2/π)·atan(e / L), plus altitude hold.
+* ``LGVFOrbit``: Lyapunov guidance vector field for a standoff orbit of radius
+  R around a target (Frew et al. 2008), the field of the paper's §3.6.
+
+Both are vectorised over (..., 3) points and return speed-V0 velocities.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from glintguard_common.river import Projection, River
+
+
+def _with_vertical(horiz_dir: np.ndarray, z: np.ndarray, z_ref: np.ndarray | float, speed: float,
+                   k_z: float, max_climb: float) -> np.ndarray:
+    vz = np.clip(k_z * (z_ref - z), -max_climb, max_climb)
+    vh = np.sqrt(np.maximum(speed**2 - vz**2, 0.0))
+    return np.concatenate((horiz_dir * vh[..., None], vz[..., None]), axis=-1)
+
+
+@dataclass(frozen=True)
+class CenterlineField:
+    river: River
+    speed: float = 10.0  # V0
+    altitude: float = 100.0  # survey altitude [m]
+    approach_angle: float = np.deg2rad(60.0)  # χ_∞
+    lateral_scale: float = 25.0  # L [m]
+    k_z: float = 0.5  # altitude-hold gain [1/s]
+    max_climb: float = 3.0  # [m/s]
+
+    def __call__(self, points: np.ndarray, altitude: np.ndarray | float | None = None,
+                 projection: Projection | None = None) -> np.ndarray:
+        """Reference velocity at points; ``altitude`` overrides the survey altitude (DFAA);
+        ``projection`` of the points on the river, when the caller has it already."""
+        p = np.asarray(points, dtype=float)
+        proj = projection or self.river.project(p)
+        course = np.arctan2(proj.tangent[..., 1], proj.tangent[..., 0]) \
+            - self.approach_angle * (2.0 / np.pi) * np.arctan(proj.lateral / self.lateral_scale)
+        horiz = np.stack((np.cos(course), np.sin(course)), axis=-1)
+        z_ref = self.altitude if altitude is None else altitude
+        return _with_vertical(horiz, p[..., 2], z_ref, self.speed, self.k_z, self.max_climb)
+
+
+@dataclass(frozen=True)
+class LGVFOrbit:
+    """u = −V0/(r(r²+R²)) · [(r²−R²)Δx + 2rRΔy·c, (r²−R²)Δy − 2rRΔx·c], c = ±1 (counter-clockwise: +1)."""
+
+    center: tuple[float, float]
+    radius: float
+    speed: float = 10.0
+    altitude: float = 100.0
+    counter_clockwise: bool = True
+    k_z: float = 0.5
+    max_climb: float = 3.0
+
+    def __call__(self, points: np.ndarray, altitude: np.ndarray | float | None = None,
+                 projection: Projection | None = None) -> np.ndarray:
+        p = np.asarray(points, dtype=float)
+        dx, dy = p[..., 0] - self.center[0], p[..., 1] - self.center[1]
+        r = np.maximum(np.hypot(dx, dy), 1e-9)
+        big_r = self.radius
+        c = 1.0 if self.counter_clockwise else -1.0
+        k = -1.0 / (r * (r**2 + big_r**2))
+        ux = k * ((r**2 - big_r**2) * dx + c * 2 * r * big_r * dy)
+        uy = k * ((r**2 - big_r**2) * dy - c * 2 * r * big_r * dx)
+        horiz = np.stack((ux, uy), axis=-1)
+        horiz /= np.maximum(np.linalg.norm(horiz, axis=-1, keepdims=True), 1e-12)
+        z_ref = self.altitude if altitude is None else altitude
+        return _with_vertical(horiz, p[..., 2], z_ref, self.speed, self.k_z, self.max_climb)
