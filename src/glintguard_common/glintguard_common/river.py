@@ -13,6 +13,8 @@ from functools import cached_property
 import numpy as np
 from scipy.spatial import cKDTree
 
+_NEAR = np.arange(-1, 2)
+
 
 @dataclass(frozen=True)
 class Projection:
@@ -78,8 +80,8 @@ class River:
         shape = p.shape[:-1]
         flat = p.reshape(-1, 2)
         m = len(self.centerline)
-        if near is not None:
-            lo = np.clip(np.reshape(near, (-1, 1)) + np.arange(-1, 3), 0, m - 2)
+        if near is not None:  # a point moves less than a segment: the hinted one and its neighbours
+            lo = np.clip(np.reshape(near, (-1, 1)) + _NEAR, 0, m - 2)
             a, t, seg_len = self.centerline[lo], self._unit_tangents[lo], self._segment_lengths[lo]
         elif m <= 128:  # short polylines (windows): every segment at once
             a = self.centerline[None, :-1]  # (1, S, 2)

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field, fields, replace
 import numpy as np
 
 MIN_SEMI_AXIS_M = 0.5  # semi-axes never shrink below this (documented clamp)
+_TINY = 1e-150  # |q/s| floor: 2e·log stays finite, the power underflows to 0
 
 
 def _as3(value, name: str) -> np.ndarray:
@@ -158,9 +159,11 @@ def gamma_and_grad(points: np.ndarray, obs: ObstacleArrays, t: float = 0.0,
     center, axes = _resolve(obs, t, center, axes)
     q = to_body(np.asarray(points, dtype=float), center, obs.yaw)
     two_e = 2.0 * obs.exponents
-    g3 = np.abs(q / axes) ** two_e
-    # d/dq |q/s|^{2e} = 2e |q/s|^{2e} / q  (→ 0 as q → 0 for e > 1/2)
-    gb = two_e * np.divide(g3, q, out=np.zeros_like(q), where=q != 0.0)
+    # powers as exp(k·log|q/s|): a power with an array exponent is ~6× slower
+    log_u = np.log(np.maximum(np.abs(q / axes), _TINY))
+    g3 = np.exp(two_e * log_u)
+    # d/dq |q/s|^{2e} = 2e |q/s|^{2e−1} sign(q) / s
+    gb = two_e * np.exp((two_e - 1.0) * log_u) * np.sign(q) / axes
     c, s = np.cos(obs.yaw), np.sin(obs.yaw)
     grad = gb.copy()
     grad[..., 0] = c * gb[..., 0] - s * gb[..., 1]
@@ -215,7 +218,8 @@ def distance_to_surface(points: np.ndarray, center: np.ndarray, axes: np.ndarray
         e1 = np.cross(best, helper)
         e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
         e2 = np.cross(best, e1)
-        trial = best[:, None] + step[:, None, None] * (ring[None, :, :1] * e1[:, None] + ring[None, :, 1:] * e2[:, None])
+        offset = ring[None, :, :1] * e1[:, None] + ring[None, :, 1:] * e2[:, None]
+        trial = best[:, None] + step[:, None, None] * offset
         trial /= np.linalg.norm(trial, axis=-1, keepdims=True)
         td2 = np.sum((_surface(trial, axes[:, None], exponents) - q[:, None]) ** 2, axis=-1)
         k = np.argmin(td2, axis=1)

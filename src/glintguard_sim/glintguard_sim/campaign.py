@@ -24,10 +24,11 @@ from glintguard_sim.scenario import Scenario, generate
 
 RUN_COLUMNS = ("scenario", "seed", "algorithm", "success", "collided", "reached_goal", "path_length_m",
                "smoothness", "min_obstacle_distance_m", "mean_coverage_ratio", "peak_effective_coverage_m2",
-               "mean_effective_coverage_m2", "flight_time_s", "fallback_steps", "mean_step_ms", "p95_step_ms")
+               "mean_effective_coverage_m2", "flight_time_s", "path_cost", "fallback_steps", "mean_step_ms",
+               "p95_step_ms")
 SUMMARY_COLUMNS = ("scenario", "algorithm", "runs", "success_rate_pct", "collision_rate_pct", "path_length_m",
                    "smoothness", "min_obstacle_distance_m", "mean_coverage_ratio", "peak_effective_coverage_m2",
-                   "mean_effective_coverage_m2", "mean_step_ms", "p95_step_ms")
+                   "mean_effective_coverage_m2", "path_cost", "mean_step_ms", "p95_step_ms")
 TRAJECTORY_HEADER = "t,x,y,z,vx,vy,vz,yaw,pitch"
 
 
@@ -54,7 +55,7 @@ def run_seed(job: Job) -> SeedResult:
     for algorithm in job.algorithms:
         episode = run_episode(scenario, algorithm, job.config)
         row = {"scenario": job.family, "seed": job.seed, "algorithm": algorithm}
-        row.update(episode.metrics(job.config.camera, water))
+        row.update(episode.metrics(water))
         rows.append(row)
         trajectories[algorithm] = episode.trajectory_rows()
     return SeedResult(scenario, rows, trajectories)
@@ -92,11 +93,11 @@ def summarise(rows: Iterable[dict]) -> list[dict]:
     order = {a: i for i, a in enumerate(ALGORITHMS)}
     out = []
     for (scenario, algorithm), rs in sorted(groups.items(), key=lambda kv: (kv[0][0], order.get(kv[0][1], 99))):
-        mean = lambda key: float(np.mean([r[key] for r in rs]))  # noqa: E731
+        means = {k: float(np.mean([r[k] for r in rs])) for k in ("success", "collided") + SUMMARY_COLUMNS[5:]}
         out.append({
             "scenario": scenario, "algorithm": algorithm, "runs": len(rs),
-            "success_rate_pct": 100.0 * mean("success"), "collision_rate_pct": 100.0 * mean("collided"),
-            **{k: mean(k) for k in SUMMARY_COLUMNS[5:]},
+            "success_rate_pct": 100.0 * means.pop("success"), "collision_rate_pct": 100.0 * means.pop("collided"),
+            **means,
         })
     return out
 

@@ -12,17 +12,18 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+
 from glintguard_common.camera import CAMERAS
 from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
-from ifds_planner.baselines import PIDConfig, PidPlanner, ifds_only_planner
-from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
-from ifds_planner.plan import Planner
-from ifds_planner.reference import CenterlineField
-
 from glintguard_sim import metrics
 from glintguard_sim.coverage import WaterRaster, coverage
 from glintguard_sim.scenario import FAMILIES, Scenario
 from glintguard_sim.vehicle import PointMassVehicle
+from ifds_planner.baselines import PIDConfig, PidPlanner, ifds_only_planner
+from ifds_planner.core import CoreConfig, PlannerCore
+from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
+from ifds_planner.plan import Planner
+from ifds_planner.reference import CenterlineField
 
 ALGORITHMS = ("pid", "ifds", "ifds_mpc")
 
@@ -54,6 +55,7 @@ class Episode:
     step_s: np.ndarray
     fallback_steps: int
     reached_goal: bool
+    config: SimConfig
     predicted_paths: list[np.ndarray] = field(default_factory=list, repr=False)
 
     def trajectory_rows(self) -> np.ndarray:
@@ -61,7 +63,8 @@ class Episode:
         _, pitch = heading_and_path_angle(self.velocities)
         return np.column_stack((self.times, self.positions, self.velocities, self.yaws, pitch))
 
-    def metrics(self, camera: str = "paper", water: WaterRaster | None = None) -> dict:
+    def metrics(self, water: WaterRaster | None = None) -> dict:
+        camera = self.config.camera
         obs = self.scenario.obstacle_arrays()
         gam = metrics.true_gammas(self.positions, self.times, obs)
         collided = bool(gam.size and np.any(gam <= 1.0))
@@ -79,6 +82,9 @@ class Episode:
             "peak_effective_coverage_m2": float(area.max()),
             "mean_effective_coverage_m2": float(area.mean()),
             "flight_time_s": float(self.times[-1] - self.times[0]),
+            "path_cost": metrics.path_cost(self.positions, self.velocities, self.times, obs,
+                                           CenterlineField(self.scenario.river, altitude=self.scenario.survey_altitude),
+                                           self.config.mpc),
             "fallback_steps": self.fallback_steps,
             "mean_step_ms": float(self.step_s.mean() * 1e3),
             "p95_step_ms": float(np.percentile(self.step_s, 95) * 1e3),
@@ -119,14 +125,17 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     rec[0] = (s.t, *s.position, s.yaw, 0.0, 0.0)
     vel = [s.velocity]
     n = 0
+    core = PlannerCore(planner, env, CoreConfig(safety_margin_m=cfg.safety_margin_m))
     for n in range(1, steps + 1):
-        perceived = truth.advanced(s.t).with_margin(cfg.safety_margin_m)
+        perceived = truth.advanced(s.t)
         noise = noise_rng.normal(0.0, 1.0, (len(truth), 3)) * cfg.noise_sigma_m
         noise[:, 2] = 0.0
         if cfg.noise_sigma_m > 0:
             perceived = perceived.with_centers(perceived.center + noise)
+        core.on_state(s)
+        core.on_obstacles(perceived, s.t)
         t0 = time.perf_counter()
-        result = planner.plan(s, perceived)
+        result = core.tick(s.t)
         step_s[n - 1] = time.perf_counter() - t0
         fallback += result.status.fallback_active
         if keep_predictions:
@@ -139,4 +148,4 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
             break
     rec = rec[: n + 1]
     return Episode(scenario, algorithm, rec[:, 0], rec[:, 1:4], np.array(vel), rec[:, 4], step_s[:n],
-                   fallback, reached, predictions)
+                   fallback, reached, cfg, predictions)

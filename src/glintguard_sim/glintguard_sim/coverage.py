@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from glintguard_common.camera import Camera
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import ObstacleArrays, to_body

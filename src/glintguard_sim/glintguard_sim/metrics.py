@@ -9,8 +9,10 @@
 from __future__ import annotations
 
 import numpy as np
+
 from glintguard_common.state import heading_and_path_angle
 from glintguard_common.superellipsoid import ObstacleArrays, distance_to_surface, gamma, to_body
+from ifds_planner.critics import SmoothnessCritic, TrackingCritic
 
 
 def path_length(positions: np.ndarray) -> float:
@@ -56,3 +58,23 @@ def min_obstacle_distance(positions: np.ndarray, times: np.ndarray, obs: Obstacl
                                     obs.exponents[k], float(obs.yaw[k]))
             best = min(best, float(d.min()))
     return best
+
+
+def path_cost(positions: np.ndarray, velocities: np.ndarray, times: np.ndarray, obs: ObstacleArrays,
+              field, config) -> float:
+    """Total path cost of a flown trajectory: the planner's stage cost λ1·T + λ2·A + λ3·S
+    (eq. 3-12 … 3-16) evaluated along the whole flight, with the reference field at the
+    flown points and the obstacles at their true positions expanded by nothing (λ = 1).
+    A step inside an obstacle is charged φ_max = 1/(γ_safe − 1)·10 instead of ∞, so that
+    means over runs stay finite (docs/metrics.md)."""
+    ref = field(positions[1:])
+    psi, theta = heading_and_path_angle(velocities)
+    tracking = TrackingCritic().score_arrays(velocities[None, 1:], ref[None])[0]
+    smooth = SmoothnessCritic(config.mu_heading, config.mu_path_angle, config.squared_smoothness,
+                              float(times[1] - times[0])).score_arrays(psi[None], theta[None])[0]
+    g = true_gammas(positions[1:], times[1:], obs)
+    phi_max = 10.0 / (config.gamma_safe - 1.0)
+    shell = (g > 1.0) & (g <= config.gamma_safe)
+    phi = np.where(shell, 1.0 / np.maximum(g - 1.0, 1e-9) - 1.0 / (config.gamma_safe - 1.0), 0.0)
+    avoidance = float(np.sum(np.minimum(phi, phi_max)) + phi_max * np.sum(g <= 1.0))
+    return float(config.w_tracking * tracking + config.w_obstacle * avoidance + config.w_smooth * smooth)

@@ -8,6 +8,7 @@ stand on both banks, aligned with the flow, leaving a clear channel of
 from __future__ import annotations
 
 import numpy as np
+
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import SuperEllipsoid
 

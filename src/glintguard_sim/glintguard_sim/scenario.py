@@ -24,9 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from scipy.interpolate import CubicSpline
+
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M, ObstacleArrays, SuperEllipsoid
-from scipy.interpolate import CubicSpline
 
 FAMILIES = ("sparse", "dense", "narrow")
 SCHEMA = "glintguard.scenario/1"
@@ -149,24 +150,29 @@ def _sample_obstacle(rng: np.random.Generator, river: River, spec: FamilySpec, o
     return obs, t_ref
 
 
-def _radius(o: SuperEllipsoid, t: float) -> float:
-    """Radius of a vertical cylinder containing the obstacle at time t (super-ellipses with e ≥ 1
-    lie inside their bounding box)."""
-    ax = o.at(t).semi_axes
-    return float(np.hypot(ax[0], ax[1]))
+def _radius(o: SuperEllipsoid, t: np.ndarray) -> np.ndarray:
+    """Radius of a vertical cylinder around the obstacle at times t: the farthest point of
+    |x/a|^{2p} + |y/b|^{2p} = 1 is at most max(a, b)·2^{1/2 − 1/(2p)} from the centre."""
+    p = max(o.exponents[0], o.exponents[1])
+    axes = np.maximum(o.semi_axes[:2] + o.growth[:2] * np.asarray(t)[..., None], MIN_SEMI_AXIS_M)
+    return axes.max(axis=-1) * 2.0 ** (0.5 - 0.5 / p)
 
 
 def _compatible(o: SuperEllipsoid, t_ref: float, placed: list[tuple[SuperEllipsoid, float]],
                 start: np.ndarray, goal: np.ndarray, goal_time: float, gap: float) -> bool:
+    """Clear of the start and goal zones, and a ``gap`` from every obstacle the UAV meets
+    within 15 s of it, over the times around both encounters."""
     for pt, t in ((start, 0.0), (goal, goal_time)):
-        if np.linalg.norm(o.at(t).center[:2] - pt[:2]) < _radius(o, t) + 40.0:
+        if np.linalg.norm(o.center[:2] + o.velocity[:2] * t - pt[:2]) < _radius(o, np.array(t)) + 40.0:
             return False
     for other, t_other in placed:
-        for t in np.linspace(min(t_ref, t_other) - 6.0, max(t_ref, t_other) + 6.0, 7):
-            t = max(t, 0.0)
-            d = np.linalg.norm(o.at(t).center[:2] - other.at(t).center[:2])
-            if d < _radius(o, t) + _radius(other, t) + gap and abs(t_ref - t_other) < 15.0:
-                return False
+        if abs(t_ref - t_other) >= 15.0:
+            continue
+        t = np.maximum(np.linspace(min(t_ref, t_other) - 6.0, max(t_ref, t_other) + 6.0, 7), 0.0)
+        d = np.linalg.norm((o.center[:2] - other.center[:2]) + (o.velocity[:2] - other.velocity[:2]) * t[:, None],
+                           axis=1)
+        if np.any(d < _radius(o, t) + _radius(other, t) + gap):
+            return False
     return True
 
 

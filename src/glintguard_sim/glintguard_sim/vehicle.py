@@ -13,6 +13,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from glintguard_common.state import FlightEnvelope, Setpoint, UAVState
 from ifds_planner.plan import steer_velocity
 

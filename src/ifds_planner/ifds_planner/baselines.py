@@ -19,9 +19,9 @@ import time
 from dataclasses import dataclass, replace
 
 import numpy as np
+
 from glintguard_common.state import FlightEnvelope, Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
-
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig, obstacle_on_left
 from ifds_planner.plan import PlannerStatus, PlanResult
 from ifds_planner.reference import CenterlineField

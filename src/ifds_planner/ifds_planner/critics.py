@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
 from glintguard_common.state import wrap_angle
 
 
@@ -34,9 +35,12 @@ class TrackingCritic:
     """T_k = Σ (1 − cos∠(u_i, u'_i)) (eq. 3-13): reference vs. predicted velocity."""
 
     def score(self, r: Rollout) -> np.ndarray:
-        v = r.velocities[:, 1:]
-        dot = np.sum(v * r.reference, axis=-1)
-        norm = np.linalg.norm(v, axis=-1) * np.linalg.norm(r.reference, axis=-1)
+        return self.score_arrays(r.velocities[:, 1:], r.reference)
+
+    @staticmethod
+    def score_arrays(v: np.ndarray, reference: np.ndarray) -> np.ndarray:
+        dot = np.sum(v * reference, axis=-1)
+        norm = np.linalg.norm(v, axis=-1) * np.linalg.norm(reference, axis=-1)
         return np.sum(1.0 - dot / np.maximum(norm, 1e-9), axis=-1)
 
 
@@ -80,8 +84,11 @@ class SmoothnessCritic:
     dt: float = 0.1
 
     def score(self, r: Rollout) -> np.ndarray:
-        dpsi = wrap_angle(np.diff(r.heading, axis=1))
-        dth = np.diff(r.path_angle, axis=1)
+        return self.score_arrays(r.heading, r.path_angle)
+
+    def score_arrays(self, heading: np.ndarray, path_angle: np.ndarray) -> np.ndarray:
+        dpsi = wrap_angle(np.diff(heading, axis=1))
+        dth = np.diff(path_angle, axis=1)
         if self.squared:
             return np.sum(self.mu_heading * dpsi**2 + self.mu_path_angle * dth**2, axis=1) / self.dt
         return np.sum(self.mu_heading * np.abs(dpsi) + self.mu_path_angle * np.abs(dth), axis=1)

@@ -25,6 +25,7 @@ properties, which our tests check.
 from __future__ import annotations
 
 import numpy as np
+
 from glintguard_common.superellipsoid import gamma_and_grad
 
 EPS = 1e-9
@@ -60,14 +61,16 @@ def obstacle_weights(g: np.ndarray) -> np.ndarray:
     if g.shape[-1] == 1:
         return np.ones_like(g)
     d = np.maximum(g - 1.0, EPS)
-    w = np.prod(d[..., None, :] / (d[..., :, None] + d[..., None, :]), axis=-1)
+    # in logs: a product of K factors can underflow when one obstacle is very near
+    logw = -np.sum(np.log1p(d[..., :, None] / d[..., None, :]), axis=-1)
+    w = np.exp(logw - logw.max(axis=-1, keepdims=True))
     return w / np.sum(w, axis=-1, keepdims=True)
 
 
 def modulate(points: np.ndarray, u: np.ndarray, obs, center: np.ndarray, axes: np.ndarray,
              rho: np.ndarray, sigma: np.ndarray, theta: np.ndarray, speed: float | np.ndarray
              ) -> tuple[np.ndarray, np.ndarray]:
-    """Modulated velocity ū (..., 3) at points (..., 3) for reference u (..., 3).
+    """Modulated velocity ū (..., 3) at points (..., 3) for reference u (..., 3), at ``speed``.
 
     ``obs`` gives the K obstacles' yaw, exponents and velocity; ``center`` and
     ``axes`` (K, 3) their (predicted) geometry now; ``rho``, ``sigma``, ``theta``
@@ -76,7 +79,17 @@ def modulate(points: np.ndarray, u: np.ndarray, obs, center: np.ndarray, axes: n
     speed = np.asarray(speed, dtype=float)
     if len(obs) == 0:
         norm = np.sqrt(np.sum(u * u, axis=-1, keepdims=True))
-        return u / np.maximum(norm, EPS) * (speed[..., None] if speed.ndim else speed), np.zeros(points.shape[:-1] + (0,))
+        scaled = u / np.maximum(norm, EPS) * (speed[..., None] if speed.ndim else speed)
+        return scaled, np.zeros(points.shape[:-1] + (0,))
+    ubar, g, t, weights = modulated_flow(points, u, obs, center, axes, rho, sigma, theta)
+    return _normalise(ubar, t, weights, speed), g
+
+
+def modulated_flow(points: np.ndarray, u: np.ndarray, obs, center: np.ndarray, axes: np.ndarray,
+                   rho: np.ndarray, sigma: np.ndarray, theta: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """ū = Σ_k ω_k [M_k (u − v_k) + v_k] before the speed normalisation, with Γ, the
+    tangents t (..., K, 3) and the weights ω (..., K)."""
     g, n = gamma_and_grad(points, obs, center=center, axes=axes)
     w = u[..., None, :] - obs.velocity  # (..., K, 3) flow relative to each obstacle
     nx, ny, nz = n[..., 0], n[..., 1], n[..., 2]
@@ -89,7 +102,7 @@ def modulate(points: np.ndarray, u: np.ndarray, obs, center: np.ndarray, axes: n
     weights = obstacle_weights(g)
     # Σ_k ω_k [M_k (u − v_k) + v_k] = u + Σ_k ω_k [(tangent term) t − (normal term) n]
     ubar = u + np.matmul(weights[..., None, :], tangent_term[..., None] * t - normal_term[..., None] * n)[..., 0, :]
-    return _normalise(ubar, t, weights, speed), g
+    return ubar, g, t, weights
 
 
 def _normalise(v: np.ndarray, t: np.ndarray, weights: np.ndarray, speed: np.ndarray) -> np.ndarray:

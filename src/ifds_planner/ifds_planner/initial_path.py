@@ -9,6 +9,7 @@ goal-seeking heading, then clipped to the turn-rate limit.
 from __future__ import annotations
 
 import numpy as np
+
 from glintguard_common.state import FlightEnvelope, wrap_angle
 
 

@@ -26,11 +26,17 @@ import time
 from dataclasses import dataclass
 
 import numpy as np
+
 from glintguard_common.state import FlightEnvelope, Setpoint, UAVState, heading_and_path_angle, wrap_angle
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
-
-from ifds_planner.critics import (EnvelopeCritic, ObstacleCritic, Rollout, SmoothnessCritic,
-                                  TerminalCritic, TrackingCritic)
+from ifds_planner.critics import (
+    EnvelopeCritic,
+    ObstacleCritic,
+    Rollout,
+    SmoothnessCritic,
+    TerminalCritic,
+    TrackingCritic,
+)
 from ifds_planner.ifds import modulate
 from ifds_planner.plan import PlannerStatus, PlanResult, steer_velocity
 from ifds_planner.reference import CenterlineField
@@ -47,10 +53,10 @@ class MPCConfig:
     speed_scales: tuple[float, ...] = (1.0, 0.6)
     enumerated_sides: int = 2
     max_obstacles: int = 8
-    influence_range_m: float = 80.0
-    w_tracking: float = 0.4  # λ1
-    w_obstacle: float = 0.3  # λ2
-    w_smooth: float = 0.3  # λ3
+    influence_range_m: float = 60.0  # ≥ horizon reach (N·v_max·ΔT) + look-ahead
+    w_tracking: float = 0.2  # λ1
+    w_obstacle: float = 0.2  # λ2
+    w_smooth: float = 0.6  # λ3
     mu_heading: float = 1.0  # μ1
     mu_path_angle: float = 1.0  # μ2
     squared_smoothness: bool = True  # S as Σ Δψ²/ΔT (the evaluation metric) instead of Σ |Δψ|
@@ -223,10 +229,10 @@ class IfdsMpcPlanner:
         for j, oid in enumerate(obs.ids):
             if engaged[j]:
                 self._sides[int(oid)] = float(params["theta"][best, j])
+        env = self.envelope
         vel = roll.velocities[best, 1] * scale
-        pos = state.position + vel * self.envelope.dt
-        setpoint = Setpoint(state.t + self.envelope.dt, pos, vel, float(np.arctan2(vel[1], vel[0])),
-                            yaw_rate=float(wrap_angle(roll.heading[best, 1] - roll.heading[best, 0]) / self.envelope.dt))
+        setpoint = Setpoint(state.t + env.dt, state.position + vel * env.dt, vel, float(np.arctan2(vel[1], vel[0])),
+                            yaw_rate=float(wrap_angle(roll.heading[best, 1] - roll.heading[best, 0]) / env.dt))
         mode = "fallback" if not feasible else ("avoid" if len(obs) else "track")
         status = PlannerStatus(mode, feasible, not feasible, time.perf_counter() - t0, len(cost),
                                float(cost[best]) if feasible else float("inf"))

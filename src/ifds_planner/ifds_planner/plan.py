@@ -6,7 +6,8 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
-from glintguard_common.state import Setpoint, UAVState, heading_and_path_angle, wrap_angle
+
+from glintguard_common.state import Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays
 
 
@@ -44,15 +45,22 @@ def steer_velocity(velocity: np.ndarray, desired: np.ndarray, max_heading_step: 
                    ) -> np.ndarray:
     """Vehicle-limited next velocity (..., 3): heading change ≤ ω_max·ΔT, flight-path
     angle within limits, speed change ≤ a_max·ΔT. Shared by the MPC's prediction
-    model and the simulated vehicle."""
-    psi0, _ = heading_and_path_angle(velocity)
-    psi1, th1 = heading_and_path_angle(desired)
-    speed0 = np.linalg.norm(velocity, axis=-1)
-    speed1 = np.linalg.norm(desired, axis=-1)
-    # a vehicle at rest can take any heading
-    step = np.where(speed0 > 0.5, max_heading_step, np.pi)
-    psi = psi0 + np.clip(wrap_angle(psi1 - psi0), -step, step)
-    th = np.clip(th1, min_path_angle, max_path_angle)
-    speed = np.clip(speed1, speed0 - max_speed_step, speed0 + max_speed_step)
-    ch = np.cos(th)
-    return speed[..., None] * np.stack((ch * np.cos(psi), ch * np.sin(psi), np.sin(th)), axis=-1)
+    model and the simulated vehicle (component arithmetic: a hot path)."""
+    vx, vy, vz = velocity[..., 0], velocity[..., 1], velocity[..., 2]
+    dx, dy, dz = desired[..., 0], desired[..., 1], desired[..., 2]
+    h0 = vx * vx + vy * vy
+    speed0 = np.sqrt(h0 + vz * vz)
+    hd = np.sqrt(dx * dx + dy * dy)
+    psi0 = np.arctan2(vy, vx)
+    dpsi = np.mod(np.arctan2(dy, dx) - psi0 + np.pi, 2.0 * np.pi) - np.pi
+    # a vehicle (nearly) at rest can take any heading
+    step = np.where(h0 > 0.25, max_heading_step, np.pi)
+    psi = psi0 + np.clip(dpsi, -step, step)
+    th = np.clip(np.arctan2(dz, hd), min_path_angle, max_path_angle)
+    speed = np.clip(np.sqrt(hd * hd + dz * dz), speed0 - max_speed_step, speed0 + max_speed_step)
+    out = np.empty(np.broadcast_shapes(velocity.shape, desired.shape))
+    ch = speed * np.cos(th)
+    out[..., 0] = ch * np.cos(psi)
+    out[..., 1] = ch * np.sin(psi)
+    out[..., 2] = speed * np.sin(th)
+    return out

@@ -1,0 +1,59 @@
+"""Grid search for the baselines' best honest tuning (docs/baselines.md).
+
+Tuning seeds 1000–1019 of the dense and sparse families, disjoint from the
+evaluation seeds (0–49). Objective: highest success rate over both families,
+ties broken by the lower mean smoothness S. Prints one line per setting and
+the winner; run with `make tune` (about 10 minutes on 2 cores).
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+from dataclasses import replace
+
+import numpy as np
+
+from glintguard_sim.campaign import Job, default_workers, run_jobs
+from glintguard_sim.closed_loop import SimConfig
+from ifds_planner.baselines import PIDConfig
+from ifds_planner.mpc import MPCConfig
+
+SEEDS = range(1000, 1020)
+FAMILIES = ("dense", "sparse")
+
+
+def evaluate(algorithm: str, cfg: SimConfig) -> tuple[float, float]:
+    jobs = [Job(f, s, (algorithm,), cfg) for f in FAMILIES for s in SEEDS]
+    rows = [r for res in run_jobs(jobs, default_workers(), progress=False) for r in res.rows]
+    return float(np.mean([r["success"] for r in rows])), float(np.mean([r["smoothness"] for r in rows]))
+
+
+def search(algorithm: str, settings: list[SimConfig], describe) -> SimConfig:
+    scored = []
+    for cfg in settings:
+        success, smooth = evaluate(algorithm, cfg)
+        print(f"{algorithm} {describe(cfg)} success={100 * success:.1f}% S={smooth:.2f}", flush=True)
+        scored.append((-success, smooth, describe(cfg), cfg))
+    best = min(scored, key=lambda s: s[:2])
+    print(f"BEST {algorithm}: {best[2]} success={-100 * best[0]:.1f}% S={best[1]:.2f}", flush=True)
+    return best[3]
+
+
+def main() -> None:
+    base = SimConfig()
+    which = sys.argv[1:] or ["pid", "ifds"]
+    if "pid" in which:
+        grid = itertools.product((0.01, 0.02, 0.04), (0.0, 0.05), (30.0, 45.0, 60.0), (0.6, 1.2))
+        settings = [replace(base, pid=PIDConfig(kp=kp, kd=kd, warning_range_m=wr, avoid_gain=ag))
+                    for kp, kd, wr, ag in grid]
+        search("pid", settings, lambda c: f"kp={c.pid.kp} kd={c.pid.kd} warning={c.pid.warning_range_m} "
+                                          f"avoid_gain={c.pid.avoid_gain}")
+    if "ifds" in which:
+        settings = [replace(base, mpc=MPCConfig(rho=r, sigma=s)) for r in (1.0, 1.5, 3.0, 6.0)
+                    for s in (0.5, 1.0, 2.0)]
+        search("ifds", settings, lambda c: f"rho={c.mpc.rho} sigma={c.mpc.sigma}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,137 @@
+"""The ``glintguard`` command: the ROS-free runtime's experiments (docs/cli.md).
+
+Sub-command names, flags and output columns are a published contract: add, don't rename.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+from glintguard_sim import experiments
+from glintguard_sim.campaign import default_workers, summary_markdown
+from glintguard_sim.closed_loop import ALGORITHMS, SimConfig
+from glintguard_sim.scenario import FAMILIES, generate
+
+
+def _algorithms(text: str) -> tuple[str, ...]:
+    algs = tuple(a.strip() for a in text.split(",") if a.strip())
+    bad = [a for a in algs if a not in ALGORITHMS]
+    if bad or not algs:
+        raise argparse.ArgumentTypeError(f"unknown algorithm(s) {bad}; choose from {','.join(ALGORITHMS)}")
+    return algs
+
+
+def _families(text: str) -> list[str]:
+    fams = [f.strip() for f in text.split(",") if f.strip()]
+    bad = [f for f in fams if f not in FAMILIES]
+    if bad or not fams:
+        raise argparse.ArgumentTypeError(f"unknown scenario family {bad}; choose from {','.join(FAMILIES)}")
+    return fams
+
+
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError("must be a positive integer")
+    return value
+
+
+def _config(args: argparse.Namespace) -> SimConfig:
+    cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0)
+    if getattr(args, "horizon", None):
+        cfg = replace(cfg, mpc=replace(cfg.mpc, horizon=args.horizon))
+    return cfg
+
+
+def _common(p: argparse.ArgumentParser, runs: int) -> None:
+    p.add_argument("--runs", type=_positive_int, default=runs, help="number of seeds (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="first seed (default %(default)s)")
+    p.add_argument("--workers", type=_positive_int, default=default_workers(), help="worker processes")
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="glintguard", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("demo", help="dense family, 10 seeds, all three algorithms")
+    p.add_argument("--out", type=Path, default=Path("out/demo"))
+    p.add_argument("--workers", type=_positive_int, default=default_workers())
+
+    p = sub.add_parser("campaign", help="Monte Carlo campaign (paper Table 2)")
+    p.add_argument("--scenario", type=_families, required=True, help=f"one or more of {','.join(FAMILIES)}")
+    p.add_argument("--algorithms", type=_algorithms, default=ALGORITHMS)
+    p.add_argument("--noise-sigma", type=float, default=0.0, help="σ [m] of noise on perceived obstacle centres")
+    p.add_argument("--horizon", type=_positive_int, default=None, help="MPC horizon N (default 20)")
+    _common(p, 50)
+
+    p = sub.add_parser("scenario", help="write one scenario as JSON")
+    p.add_argument("--scenario", choices=FAMILIES, required=True)
+    p.add_argument("--seed", type=int, required=True)
+    p.add_argument("--out", type=Path, required=True)
+
+    p = sub.add_parser("horizon-sweep", help="IFDS+MPC over N = 5 … 30 (paper Fig. 12)")
+    p.add_argument("--scenario", choices=FAMILIES, default="dense")
+    p.add_argument("--horizons", default="5,10,15,20,25,30")
+    _common(p, 10)
+
+    p = sub.add_parser("noise-sweep", help="success against perception noise σ = 0 … 4 m")
+    p.add_argument("--scenario", choices=FAMILIES, default="dense")
+    p.add_argument("--sigmas", default="0,1,2,3,4")
+    p.add_argument("--algorithms", type=_algorithms, default=ALGORITHMS)
+    _common(p, 20)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    t0 = time.perf_counter()
+    try:
+        if args.command == "scenario":
+            args.out.parent.mkdir(parents=True, exist_ok=True)
+            generate(args.scenario, args.seed).save(args.out)
+            print(f"wrote {args.out}")
+            return 0
+        cfg = _config(args)
+        if args.command == "demo":
+            summary = experiments.campaign(["dense"], list(range(10)), ALGORITHMS, cfg, args.workers, args.out)
+        elif args.command == "campaign":
+            seeds = list(range(args.seed, args.seed + args.runs))
+            summary = experiments.campaign(args.scenario, seeds, args.algorithms, cfg, args.workers, args.out,
+                                           not args.quiet)
+        elif args.command == "horizon-sweep":
+            seeds = list(range(args.seed, args.seed + args.runs))
+            horizons = [int(h) for h in args.horizons.split(",")]
+            table = experiments.horizon_sweep(horizons, args.scenario, seeds, cfg, args.workers, args.out,
+                                              not args.quiet)
+            for r in table:
+                print(f"N={r['horizon']:3d}  path cost {r['path_cost']:8.2f}  step {r['mean_step_ms']:.2f} ms "
+                      f"(p95 {r['p95_step_ms']:.2f})  success {r['success_rate_pct']:.0f} %")
+            print(f"wrote {args.out}/summary.csv and {args.out}/plots/horizon_sweep.png")
+            return 0
+        else:  # noise-sweep
+            seeds = list(range(args.seed, args.seed + args.runs))
+            sigmas = [float(s) for s in args.sigmas.split(",")]
+            table = experiments.noise_sweep(sigmas, args.scenario, seeds, args.algorithms, cfg, args.workers,
+                                            args.out, not args.quiet)
+            for r in table:
+                print(f"σ={r['noise_sigma_m']:.1f} m  {r['algorithm']:9s} success {r['success_rate_pct']:.0f} %")
+            print(f"wrote {args.out}/summary.csv and {args.out}/plots/noise_sweep.png")
+            return 0
+    except (ValueError, OSError) as err:
+        print(f"glintguard: error: {err}", file=sys.stderr)
+        return 2
+    print(summary_markdown(summary))
+    print(f"wrote {args.out}/runs.csv, summary.csv, summary.md, scenarios/, trajectories/")
+    print(f"plots: {', '.join(sorted(str(p) for p in (args.out / 'plots').glob('*.png')))}")
+    print(f"done in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,56 @@
+"""Closed loop end to end, and the campaign contract: files, columns, independence of --workers."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from glintguard_sim.cli import main
+from glintguard_sim.closed_loop import SimConfig, run_episode
+from glintguard_sim.scenario import generate
+
+
+def test_ifds_mpc_flies_a_dense_scenario_safely():
+    ep = run_episode(generate("dense", 3), "ifds_mpc")
+    m = ep.metrics()
+    assert m["reached_goal"] and not m["collided"]
+    assert np.all(np.isfinite(ep.positions)) and np.all(np.isfinite(ep.velocities))
+
+
+def test_noise_is_seeded_by_the_scenario():
+    sc = generate("sparse", 2)
+    a = run_episode(sc, "ifds", SimConfig(noise_sigma_m=2.0)).positions
+    b = run_episode(sc, "ifds", SimConfig(noise_sigma_m=2.0)).positions
+    np.testing.assert_array_equal(a, b)
+
+
+def _rows(path):
+    with open(path) as fh:
+        return [{k: v for k, v in r.items() if not k.endswith("step_ms")} for r in csv.DictReader(fh)]
+
+
+def test_campaign_outputs_do_not_depend_on_workers(tmp_path):
+    args = ["campaign", "--scenario", "sparse", "--runs", "2", "--seed", "4", "--algorithms", "pid,ifds", "--quiet"]
+    assert main(args + ["--workers", "1", "--out", str(tmp_path / "w1")]) == 0
+    assert main(args + ["--workers", "2", "--out", str(tmp_path / "w2")]) == 0
+    assert _rows(tmp_path / "w1" / "runs.csv") == _rows(tmp_path / "w2" / "runs.csv")
+    out = tmp_path / "w1"
+    header = (out / "runs.csv").read_text().splitlines()[0].split(",")
+    for col in ("scenario", "seed", "algorithm", "success", "collided", "reached_goal", "path_length_m",
+                "smoothness", "min_obstacle_distance_m", "mean_coverage_ratio", "peak_effective_coverage_m2",
+                "mean_step_ms", "p95_step_ms"):
+        assert col in header
+    assert (out / "scenarios" / "4.json").exists() and (out / "scenarios" / "5.json").exists()
+    traj = (out / "trajectories" / "ifds_5.csv").read_text().splitlines()
+    assert traj[0] == "t,x,y,z,vx,vy,vz,yaw,pitch" and len(traj) > 100
+    assert "| pid |" in (out / "summary.md").read_text()
+    assert len(list((out / "plots").glob("*.png"))) >= 4
+
+
+@pytest.mark.parametrize("argv", [["campaign", "--scenario", "nowhere", "--out", "x"],
+                                  ["campaign", "--scenario", "dense", "--algorithms", "rrt", "--out", "x"],
+                                  ["campaign", "--scenario", "dense", "--runs", "0", "--out", "x"]])
+def test_cli_rejects_bad_arguments(argv):
+    with pytest.raises(SystemExit) as err:
+        main(argv)
+    assert err.value.code == 2

@@ -1,0 +1,84 @@
+"""The planner node core: latest inputs in, one setpoint per 10 Hz tick out (no ROS).
+
+Safe fallbacks, never an exception out of ``tick`` and never a NaN setpoint:
+* no valid state yet → no setpoint (nothing to hold);
+* state older than ``state_timeout_s`` or the planner raising → hold: the
+  last valid position with zero velocity, status mode "hold";
+* obstacles older than ``obstacle_timeout_s`` are dropped with a warning in
+  the status message (the river itself is still tracked);
+* every setpoint is clamped to the flight envelope (speed, flight-path
+  angle, altitude).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from glintguard_common.state import FlightEnvelope, Setpoint, UAVState
+from glintguard_common.superellipsoid import ObstacleArrays
+from ifds_planner.plan import Planner, PlannerStatus, PlanResult
+
+
+@dataclass(frozen=True)
+class CoreConfig:
+    safety_margin_m: float = 6.0
+    state_timeout_s: float = 0.5
+    obstacle_timeout_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.safety_margin_m < 0 or self.state_timeout_s <= 0 or self.obstacle_timeout_s <= 0:
+            raise ValueError("safety_margin_m must be >= 0 and the timeouts positive")
+
+
+class PlannerCore:
+    def __init__(self, planner: Planner, envelope: FlightEnvelope, config: CoreConfig | None = None) -> None:
+        self.planner = planner
+        self.envelope = envelope
+        self.config = config or CoreConfig()
+        self.state: UAVState | None = None
+        self.obstacles = ObstacleArrays.from_obstacles([])
+        self.obstacles_stamp = -math.inf
+        self.altitude_target: float | None = None
+
+    def on_state(self, state: UAVState) -> None:
+        self.state = state
+
+    def on_obstacles(self, obstacles: ObstacleArrays, stamp: float) -> None:
+        """Obstacles described at time ``stamp`` (their motion model starts there)."""
+        self.obstacles, self.obstacles_stamp = obstacles, stamp
+
+    def on_altitude(self, target: float | None) -> None:
+        self.altitude_target = None if target is None or not math.isfinite(target) else float(target)
+
+    def tick(self, now: float) -> PlanResult | None:
+        state = self.state
+        if state is None:
+            return None
+        if now - state.t > self.config.state_timeout_s:
+            return self._hold(state, now, f"state is {now - state.t:.2f} s old")
+        message = ""
+        obs = self.obstacles
+        if len(obs) and state.t - self.obstacles_stamp > self.config.obstacle_timeout_s:
+            obs, message = ObstacleArrays.from_obstacles([]), "obstacles stale, ignored"
+        elif len(obs):
+            obs = obs.advanced(state.t - self.obstacles_stamp).with_margin(self.config.safety_margin_m)
+        try:
+            result = self.planner.plan(state, obs, self.altitude_target)
+        except (ValueError, FloatingPointError, np.linalg.LinAlgError) as err:
+            return self._hold(state, now, f"planner error: {err}")
+        sp = result.setpoint
+        vel = self.envelope.clamp_velocity(sp.velocity)
+        pos = np.array([*sp.position[:2], self.envelope.clamp_altitude(float(sp.position[2]))])
+        status = result.status
+        if message:
+            status = PlannerStatus(status.mode, status.feasible, status.fallback_active, status.step_time_s,
+                                   status.candidates, status.best_cost, message)
+        return PlanResult(Setpoint(sp.t, pos, vel, sp.yaw, sp.yaw_rate), status, result.predicted_path)
+
+    def _hold(self, state: UAVState, now: float, why: str) -> PlanResult:
+        pos = np.array([*state.position[:2], self.envelope.clamp_altitude(float(state.position[2]))])
+        sp = Setpoint(now + self.envelope.dt, pos, np.zeros(3), state.yaw)
+        return PlanResult(sp, PlannerStatus("hold", False, True, 0.0, 0, math.inf, why), pos[None])

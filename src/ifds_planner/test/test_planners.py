@@ -1,0 +1,142 @@
+"""MPC choice and constraints, fallback, baselines, reference fields, initial path (eq. 3-5 … 3-7)."""
+
+import numpy as np
+import pytest
+
+from glintguard_common.river import River
+from glintguard_common.state import FlightEnvelope, UAVState, wrap_angle
+from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
+from ifds_planner.baselines import PidPlanner, ifds_only_planner
+from ifds_planner.core import PlannerCore
+from ifds_planner.initial_path import PathField, random_initial_path, velocity_field
+from ifds_planner.mpc import IfdsMpcPlanner
+from ifds_planner.reference import CenterlineField, LGVFOrbit
+
+ENV = FlightEnvelope()
+
+
+def state(x=100.0, y=0.0, vx=10.0, vy=0.0):
+    return UAVState(0.0, [x, y, 100.0], [vx, vy, 0.0], float(np.arctan2(vy, vx)))
+
+
+def column(x, y, r=10.0, **kw):
+    return SuperEllipsoid(center=[x, y, 80.0], semi_axes=[r, r, 55.0], exponents=[1, 1, 2], **kw)
+
+
+def test_mpc_passes_on_the_open_side(straight_river):
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
+    obs = ObstacleArrays.from_obstacles([column(135.0, 6.0)]).with_margin(6.0)  # centre left of the path
+    result = planner.plan(state(), obs)
+    assert result.status.feasible and not result.status.fallback_active
+    assert result.setpoint.velocity[1] < 0  # turns right, away from the centre
+
+
+def test_mpc_plan_respects_every_hard_constraint(straight_river):
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
+    obs = ObstacleArrays.from_obstacles([column(130.0, -2.0), column(160.0, 25.0, velocity=[0, -1, 0])])
+    obs = obs.with_margin(6.0)
+    result = planner.plan(state(), obs)
+    path = result.predicted_path
+    v = np.diff(path, axis=0) / ENV.dt
+    psi = np.arctan2(v[:, 1], v[:, 0])
+    theta = np.arctan2(v[:, 2], np.hypot(v[:, 0], v[:, 1]))
+    assert np.all(np.abs(wrap_angle(np.diff(np.concatenate(([0.0], psi))))) <= ENV.max_turn_rate * ENV.dt + 1e-9)
+    assert np.all((theta >= ENV.min_flight_path_angle - 1e-9) & (theta <= ENV.max_flight_path_angle + 1e-9))
+    assert np.all((path[:, 2] >= ENV.min_altitude) & (path[:, 2] <= ENV.max_altitude))
+    c, a = obs.at(ENV.dt * np.arange(len(path)))
+    assert np.all(gamma(path, obs, center=c, axes=a) > 1.0)
+
+
+def test_mpc_picks_the_cheapest_feasible_candidate(straight_river):
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
+    obs = ObstacleArrays.from_obstacles([column(140.0, 3.0)]).with_margin(6.0)
+    s = state()
+    params = planner.candidates(s, planner._in_range(s.position, obs))
+    cost = planner.score(planner.rollout(s, planner._in_range(s.position, obs), params, None))
+    best = int(np.argmin(cost))
+    planner.reset()
+    result = planner.plan(s, obs)
+    expected = planner.rollout(s, planner._in_range(s.position, obs), params, None).velocities[best, 1]
+    np.testing.assert_allclose(result.setpoint.velocity, expected)
+    assert np.isfinite(cost[best]) and np.all(cost[np.isfinite(cost)] >= cost[best])
+
+
+def test_all_infeasible_gives_the_fallback(straight_river):
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
+    # a wall across the river rushing at the UAV: nothing escapes it within the window
+    wall = SuperEllipsoid(center=[112.0, 0.0, 80.0], semi_axes=[3.0, 400.0, 200.0], velocity=[-15.0, 0, 0])
+    result = planner.plan(state(), ObstacleArrays.from_obstacles([wall]))
+    assert result.status.fallback_active and not result.status.feasible and result.status.mode == "fallback"
+    assert np.all(np.isfinite(result.setpoint.velocity))
+    assert np.linalg.norm(result.setpoint.velocity) <= 0.5 * 10.0 + 1e-9
+
+
+def test_no_obstacles_tracks_the_river(straight_river):
+    for planner in (IfdsMpcPlanner(CenterlineField(straight_river), ENV),
+                    ifds_only_planner(CenterlineField(straight_river), ENV),
+                    PidPlanner(CenterlineField(straight_river), ENV)):
+        result = planner.plan(state(), ObstacleArrays.from_obstacles([]))
+        np.testing.assert_allclose(result.setpoint.velocity, [10.0, 0.0, 0.0], atol=1e-6)
+
+
+def test_pid_converges_to_the_centerline():
+    from glintguard_sim.vehicle import PointMassVehicle
+
+    x = np.arange(0.0, 1501.0, 2.0)
+    river = River(np.stack((x, 0 * x), axis=1), np.full(len(x), 50.0))
+    planner = PidPlanner(CenterlineField(river), ENV)
+    vehicle = PointMassVehicle(ENV, state(x=50.0, y=30.0))
+    for _ in range(900):
+        vehicle.step(planner.plan(vehicle.state, ObstacleArrays.from_obstacles([])).setpoint, ENV.dt)
+    assert abs(vehicle.state.position[1]) < 1.0
+
+
+def test_start_inside_an_obstacle_never_gives_nan(straight_river):
+    core = PlannerCore(IfdsMpcPlanner(CenterlineField(straight_river), ENV), ENV)
+    core.on_state(state())
+    core.on_obstacles(ObstacleArrays.from_obstacles([column(100.0, 2.0)]), 0.0)
+    result = core.tick(0.0)
+    assert np.all(np.isfinite(result.setpoint.position)) and np.all(np.isfinite(result.setpoint.velocity))
+
+
+def test_core_holds_on_stale_state_and_waits_for_a_first_state(straight_river):
+    core = PlannerCore(PidPlanner(CenterlineField(straight_river), ENV), ENV)
+    assert core.tick(0.0) is None
+    core.on_state(state())
+    result = core.tick(5.0)
+    assert result.status.mode == "hold" and np.all(result.setpoint.velocity == 0)
+    np.testing.assert_allclose(result.setpoint.position, [100.0, 0.0, 100.0])
+
+
+def test_centerline_field_lateral_correction(straight_river):
+    f = CenterlineField(straight_river)
+    for e in (-40.0, -5.0, 0.0, 12.0):
+        u = f(np.array([200.0, e, 100.0]))
+        course = np.arctan2(u[1], u[0])
+        assert course == pytest.approx(-f.approach_angle * 2 / np.pi * np.arctan(e / f.lateral_scale))
+        assert np.linalg.norm(u) == pytest.approx(10.0)
+
+
+def test_lgvf_orbit_is_tangent_on_the_circle_and_converges():
+    f = LGVFOrbit(center=(0.0, 0.0), radius=50.0)
+    ang = np.linspace(0, 2 * np.pi, 9)
+    pts = np.stack((50 * np.cos(ang), 50 * np.sin(ang), np.full(9, 100.0)), 1)
+    u = f(pts)
+    np.testing.assert_allclose(np.sum(u[:, :2] * pts[:, :2], axis=1), 0.0, atol=1e-9)
+    assert np.all(pts[:, 0] * u[:, 1] - pts[:, 1] * u[:, 0] > 0)  # counter-clockwise
+    assert f(np.array([[200.0, 0, 100.0]]))[0, 0] < 0  # outside: inward
+
+
+@pytest.mark.parametrize("goal", [[400.0, 50.0, 90.0], [-200.0, 0.0, 100.0]])  # ahead; behind the start
+def test_random_initial_path_meets_eq_3_6(goal):
+    path = random_initial_path(np.array([0.0, 0.0, 100.0]), np.array(goal), ENV, np.random.default_rng(3))
+    np.testing.assert_allclose(path[-1], goal)
+    v = velocity_field(path, ENV.dt)
+    np.testing.assert_allclose(v, np.diff(path, axis=0) / ENV.dt)
+    psi = np.arctan2(v[:-1, 1], v[:-1, 0])
+    theta = np.arctan2(v[:-1, 2], np.hypot(v[:-1, 0], v[:-1, 1]))
+    assert np.all(np.abs(wrap_angle(np.diff(psi))) <= ENV.max_turn_rate * ENV.dt + 1e-9)
+    assert np.all((theta >= ENV.min_flight_path_angle - 1e-9) & (theta <= ENV.max_flight_path_angle + 1e-9))
+    assert np.all((path[:, 2] >= ENV.min_altitude) & (path[:, 2] <= ENV.max_altitude))
+    field = PathField(path, ENV.dt, 10.0)
+    assert np.linalg.norm(field(path[:1])) == pytest.approx(10.0)
