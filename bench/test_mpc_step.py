@@ -17,7 +17,7 @@ def setup(horizon: int, k: int):
     x = np.arange(0.0, 801.0, 2.0)
     river = River(np.stack((x, 15 * np.sin(x / 80)), axis=1), np.full(len(x), 50.0))
     rng = np.random.default_rng(0)
-    obs = [SuperEllipsoid(center=[140 + 12 * i, rng.uniform(-40, 40), 80], semi_axes=[8, 6, 55],
+    obs = [SuperEllipsoid(center=[125 + 5 * i, rng.uniform(-35, 35), 80], semi_axes=[8, 6, 55],
                           exponents=[1, 2, 2], yaw=rng.uniform(0, 3), velocity=[0, 0.5, 0], obstacle_id=i)
            for i in range(k)]
     arrays = ObstacleArrays.from_obstacles(obs).with_margin(6.0)

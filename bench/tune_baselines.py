@@ -3,7 +3,9 @@
 Tuning seeds 1000–1019 of the dense and sparse families, disjoint from the
 evaluation seeds (0–49). Objective: highest success rate over both families,
 ties broken by the lower mean smoothness S. Prints one line per setting and
-the winner; run with `make tune` (about 10 minutes on 2 cores).
+the winner. Stages: `pid` (coarse grid), `pid-fine` (around the coarse
+winner, which sat on the grid's edge), `ifds`. `make tune` runs all three
+(about 40 minutes on 2 cores); `python bench/tune_baselines.py pid-fine` one.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 
 from glintguard_sim.campaign import Job, default_workers, run_jobs
 from glintguard_sim.closed_loop import SimConfig
-from ifds_planner.baselines import PIDConfig
+from ifds_planner.baselines import IFDSConfig, PIDConfig
 from ifds_planner.mpc import MPCConfig
 
 SEEDS = range(1000, 1020)
@@ -42,17 +44,26 @@ def search(algorithm: str, settings: list[SimConfig], describe) -> SimConfig:
 
 def main() -> None:
     base = SimConfig()
-    which = sys.argv[1:] or ["pid", "ifds"]
+    which = sys.argv[1:] or ["pid", "pid-fine", "ifds", "mpc"]
+    if "pid-fine" in which:
+        grid = itertools.product((0.005, 0.01), (0.0, 0.001), (20.0, 25.0, 30.0, 35.0))
+        settings = [replace(base, pid=PIDConfig(kp=kp, ki=ki, kd=0.0, warning_range_m=wr)) for kp, ki, wr in grid]
+        search("pid", settings, lambda c: f"kp={c.pid.kp} ki={c.pid.ki} kd={c.pid.kd} "
+                                          f"warning={c.pid.warning_range_m}")
     if "pid" in which:
         grid = itertools.product((0.01, 0.02, 0.04), (0.0, 0.05), (30.0, 45.0, 60.0), (0.6, 1.2))
         settings = [replace(base, pid=PIDConfig(kp=kp, kd=kd, warning_range_m=wr, avoid_gain=ag))
                     for kp, kd, wr, ag in grid]
         search("pid", settings, lambda c: f"kp={c.pid.kp} kd={c.pid.kd} warning={c.pid.warning_range_m} "
                                           f"avoid_gain={c.pid.avoid_gain}")
+    if "mpc" in which:  # the planner's own candidate grid, by the same protocol
+        grids = [((0.5, 1.0, 2.0), (0.5, 1.5)), ((0.5, 1.0, 2.0), (1.0, 2.0)), ((0.67, 1.0, 2.0, 4.0), (1.0, 2.0))]
+        settings = [replace(base, mpc=MPCConfig(rho_scales=r, sigma_values=s)) for r, s in grids]
+        search("ifds_mpc", settings, lambda c: f"rho_scales={c.mpc.rho_scales} sigma_values={c.mpc.sigma_values}")
     if "ifds" in which:
-        settings = [replace(base, mpc=MPCConfig(rho=r, sigma=s)) for r in (1.0, 1.5, 3.0, 6.0)
+        settings = [replace(base, ifds=IFDSConfig(rho=r, sigma=s)) for r in (1.0, 1.5, 3.0, 6.0)
                     for s in (0.5, 1.0, 2.0)]
-        search("ifds", settings, lambda c: f"rho={c.mpc.rho} sigma={c.mpc.sigma}")
+        search("ifds", settings, lambda c: f"rho={c.ifds.rho} sigma={c.ifds.sigma}")
 
 
 if __name__ == "__main__":

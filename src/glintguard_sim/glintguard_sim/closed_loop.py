@@ -19,7 +19,7 @@ from glintguard_sim import metrics
 from glintguard_sim.coverage import WaterRaster, coverage
 from glintguard_sim.scenario import FAMILIES, Scenario
 from glintguard_sim.vehicle import PointMassVehicle
-from ifds_planner.baselines import PIDConfig, PidPlanner, ifds_only_planner
+from ifds_planner.baselines import IFDSConfig, PIDConfig, PidPlanner, ifds_only_planner
 from ifds_planner.core import CoreConfig, PlannerCore
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.plan import Planner
@@ -33,6 +33,7 @@ class SimConfig:
     envelope: FlightEnvelope = field(default_factory=FlightEnvelope)
     mpc: MPCConfig = field(default_factory=MPCConfig)
     pid: PIDConfig = field(default_factory=PIDConfig)
+    ifds: IFDSConfig = field(default_factory=IFDSConfig)
     safety_margin_m: float = 6.0
     noise_sigma_m: float = 0.0
     camera: str = "paper"
@@ -96,7 +97,7 @@ def make_planner(algorithm: str, scenario: Scenario, cfg: SimConfig) -> Planner:
     if algorithm == "pid":
         return PidPlanner(field_, cfg.envelope, cfg.pid)
     if algorithm == "ifds":
-        return ifds_only_planner(field_, cfg.envelope, cfg.mpc)
+        return ifds_only_planner(field_, cfg.envelope, cfg.ifds)
     if algorithm == "ifds_mpc":
         return IfdsMpcPlanner(field_, cfg.envelope, cfg.mpc)
     raise ValueError(f"unknown algorithm {algorithm!r}; choose from {ALGORITHMS}")

@@ -106,9 +106,23 @@ class PidPlanner:
         return PlanResult(sp, status, np.array([state.position, sp.position]))
 
 
+@dataclass(frozen=True)
+class IFDSConfig:
+    """The IFDS-only baseline's fixed parameters (tuned: docs/baselines.md)."""
+
+    rho: float = 1.5
+    sigma: float = 2.0
+
+    def __post_init__(self) -> None:
+        if self.rho <= 0 or self.sigma <= 0:
+            raise ValueError("rho and sigma must be positive")
+
+
 def ifds_only_planner(field: CenterlineField, envelope: FlightEnvelope,
-                      config: MPCConfig | None = None) -> IfdsMpcPlanner:
-    """Reactive IFDS: fixed ρ₀, σ₀, natural side, one-step window, no optimisation."""
-    planner = IfdsMpcPlanner(field, envelope, replace(config or MPCConfig(), horizon=1), optimise=False)
+                      config: IFDSConfig | None = None) -> IfdsMpcPlanner:
+    """Reactive IFDS: fixed ρ, σ, natural side, one-step window, no optimisation."""
+    config = config or IFDSConfig()
+    mpc = replace(MPCConfig(), horizon=1, rho=config.rho, sigma=config.sigma)
+    planner = IfdsMpcPlanner(field, envelope, mpc, optimise=False)
     planner.name = "ifds"
     return planner

@@ -37,19 +37,21 @@ def tangent(n: np.ndarray, cos_t: np.ndarray, sin_t: np.ndarray) -> np.ndarray:
     ‖t₁‖ = h = ‖(n_x, n_y)‖ and ‖t₂‖ = h‖n‖, so no norm is taken. At a pole
     (n vertical) t₁ is undefined and t reduces to its vertical part, 0 for θ ∈ {0, π}.
     """
-    h2 = n[..., 0] ** 2 + n[..., 1] ** 2
-    nrm = np.sqrt(h2 + n[..., 2] ** 2)
-    hs = np.sqrt(np.maximum(h2, (EPS * np.maximum(nrm, EPS)) ** 2))
-    t = n[..., _SWAP_XY] * _T1_SIGN * (cos_t / hs)[..., None]  # cos θ · t₁/‖t₁‖
+    nx, ny, nz = n[..., 0], n[..., 1], n[..., 2]
+    h2 = nx * nx + ny * ny
+    hs = np.sqrt(np.maximum(h2, EPS * EPS * (h2 + nz * nz) + EPS * EPS))
+    f = cos_t / hs
+    t = np.empty_like(n)
+    t[..., 0] = f * ny  # cos θ · t₁/‖t₁‖
+    t[..., 1] = -f * nx
+    t[..., 2] = 0.0
     if np.any(sin_t):
-        t2 = n * (n[..., 2:3] / hs[..., None])
-        t2[..., 2] = -hs
-        t += t2 * (sin_t / np.maximum(nrm, EPS))[..., None]
+        nrm = np.maximum(np.sqrt(h2 + nz * nz), EPS)
+        zr = sin_t * nz / (hs * nrm)
+        t[..., 0] += zr * nx
+        t[..., 1] += zr * ny
+        t[..., 2] = -sin_t * hs / nrm
     return t
-
-
-_SWAP_XY = np.array([1, 0, 2])
-_T1_SIGN = np.array([1.0, -1.0, 0.0])
 
 
 def obstacle_weights(g: np.ndarray) -> np.ndarray:
