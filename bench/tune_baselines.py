@@ -46,7 +46,7 @@ def main() -> None:
     base = SimConfig()
     which = sys.argv[1:] or ["pid", "pid-fine", "ifds", "mpc"]
     if "pid-fine" in which:
-        grid = itertools.product((0.005, 0.01), (0.0, 0.001), (20.0, 25.0, 30.0, 35.0))
+        grid = itertools.product((0.005, 0.01), (0.0, 0.001), (10.0, 15.0, 20.0, 25.0, 30.0, 35.0))
         settings = [replace(base, pid=PIDConfig(kp=kp, ki=ki, kd=0.0, warning_range_m=wr)) for kp, ki, wr in grid]
         search("pid", settings, lambda c: f"kp={c.pid.kp} ki={c.pid.ki} kd={c.pid.kd} "
                                           f"warning={c.pid.warning_range_m}")

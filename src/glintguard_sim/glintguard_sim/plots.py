@@ -60,16 +60,23 @@ def top_view(scenario: Scenario, trajectories: dict[str, np.ndarray], path: Path
 
 
 def view_3d(scenario: Scenario, trajectories: dict[str, np.ndarray], path: Path) -> None:
-    fig = plt.figure(figsize=(11, 6))
+    """Trajectories in 3-D with the shadow columns (mid-flight) drawn through the 40–120 m band."""
+    fig = plt.figure(figsize=(12, 6))
     ax = fig.add_subplot(projection="3d")
     t_mid = max(float(tr[-1, 0]) for tr in trajectories.values()) / 2
-    for k, o in enumerate(scenario.obstacles):
+    band = (40.0, 120.0)
+    for k in range(len(scenario.obstacles)):
         ring = _outline(scenario, k, t_mid, 60)
-        ob = o.at(t_mid)
-        for z in np.linspace(max(ob.center[2] - ob.semi_axes[2], 0.0), ob.center[2] + ob.semi_axes[2], 5):
-            ax.plot(ring[:, 0], ring[:, 1], z, color="0.5", lw=0.5)
+        for z in band:
+            ax.plot(ring[:, 0], ring[:, 1], z, color="0.45", lw=0.6)
+        for i in range(0, 60, 10):
+            ax.plot([ring[i, 0]] * 2, [ring[i, 1]] * 2, band, color="0.6", lw=0.5)
     for alg, tr in trajectories.items():
-        ax.plot(tr[:, 1], tr[:, 2], tr[:, 3], color=COLORS.get(alg), lw=1.6, label=LABELS.get(alg, alg))
+        ax.plot(tr[:, 1], tr[:, 2], tr[:, 3], color=COLORS.get(alg), lw=1.8, label=LABELS.get(alg, alg))
+    pts = np.concatenate([tr[:, 1:4] for tr in trajectories.values()])
+    span = np.ptp(pts[:, :2], axis=0)
+    ax.set_box_aspect((span[0], span[1], (band[1] - band[0]) * 1.5))
+    ax.set_zlim(*band)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
@@ -123,16 +130,18 @@ def horizon_plot(rows: list[dict], path: Path) -> None:
     """Paper Fig. 12: total path cost (line) and per-step computation time (bars) against N."""
     n = [r["horizon"] for r in rows]
     fig, ax = plt.subplots(figsize=(8, 4.5))
-    ax.bar(n, [r["mean_step_ms"] for r in rows], width=3.0, color="lightsteelblue", label="mean step time")
-    ax.errorbar(n, [r["mean_step_ms"] for r in rows], yerr=[np.subtract(r["p95_step_ms"], r["mean_step_ms"])
-                                                        for r in rows], fmt="none", ecolor="0.4", capsize=3)
+    mean = np.array([r["mean_step_ms"] for r in rows])
+    p95 = np.array([r["p95_step_ms"] for r in rows])
+    ax.bar(n, mean, width=3.0, color="lightsteelblue", label="step time (bar: mean, whisker: p95)")
+    ax.errorbar(n, mean, yerr=[np.zeros_like(mean), p95 - mean], fmt="none", ecolor="0.4", capsize=3)
     ax.set_xlabel("prediction horizon N")
     ax.set_ylabel("computation time per step [ms]")
     ax2 = ax.twinx()
     ax2.plot(n, [r["path_cost"] for r in rows], "o-", color="tab:red", label="total path cost")
     ax2.set_ylabel("total path cost")
-    fig.legend(loc="upper center", ncol=2, fontsize=8)
-    ax.set_title("Horizon sweep (IFDS + MPC)", pad=22)
+    handles = ax.get_legend_handles_labels()[0] + ax2.get_legend_handles_labels()[0]
+    ax.legend(handles, [h.get_label() for h in handles], loc="upper left", fontsize=8)
+    ax.set_title("Horizon sweep (IFDS + MPC)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

@@ -54,3 +54,16 @@ def test_cli_rejects_bad_arguments(argv):
     with pytest.raises(SystemExit) as err:
         main(argv)
     assert err.value.code == 2
+
+
+def test_sweeps_write_their_tables_and_figures(tmp_path):
+    assert main(["noise-sweep", "--scenario", "sparse", "--runs", "1", "--sigmas", "0,3", "--algorithms", "ifds",
+                 "--quiet", "--out", str(tmp_path / "noise")]) == 0
+    rows = list(csv.DictReader((tmp_path / "noise" / "summary.csv").read_text().splitlines()))
+    assert [float(r["noise_sigma_m"]) for r in rows] == [0.0, 3.0]
+    assert (tmp_path / "noise" / "plots" / "noise_sweep.png").exists()
+    assert main(["horizon-sweep", "--scenario", "sparse", "--runs", "1", "--horizons", "3,6", "--quiet",
+                 "--out", str(tmp_path / "hz")]) == 0
+    rows = list(csv.DictReader((tmp_path / "hz" / "summary.csv").read_text().splitlines()))
+    assert [int(r["horizon"]) for r in rows] == [3, 6] and all(float(r["path_cost"]) > 0 for r in rows)
+    assert (tmp_path / "hz" / "plots" / "horizon_sweep.png").exists()

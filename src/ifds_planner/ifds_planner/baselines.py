@@ -29,12 +29,12 @@ from ifds_planner.reference import CenterlineField
 
 @dataclass(frozen=True)
 class PIDConfig:
-    kp: float = 0.03  # [rad/m]
+    kp: float = 0.01  # [rad/m]      tuned: docs/baselines.md
     ki: float = 0.001  # [rad/(m·s)]
-    kd: float = 0.06  # [rad·s/m]
+    kd: float = 0.0  # [rad·s/m]
     max_correction: float = 1.0  # [rad]
     integral_limit: float = 200.0  # [m·s]
-    warning_range_m: float = 40.0
+    warning_range_m: float = 15.0
     probes: int = 12
     avoid_gain: float = 1.2  # [rad] steering bias at zero hit distance
     min_speed_scale: float = 0.5

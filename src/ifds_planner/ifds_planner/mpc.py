@@ -14,9 +14,11 @@ obstacles; the other obstacles keep their base side: the side chosen in an
 earlier cycle once the UAV came close (Γ < latch_gamma), else the natural
 side, away from the obstacle's centre as seen now.
 
-Fallback when every candidate is infeasible: fly the first step of the
-candidate with the best clearance (largest min Γ over the window) at
-``fallback_speed_scale`` · V0, and report it.
+Fallback when every candidate is infeasible: slow to ``fallback_speed_scale``
+· V0 and hold the best-clearance heading: the first-step direction of the
+candidate with the largest min Γ over the window, chosen when the fallback
+begins and held until a feasible candidate exists again (re-choosing it every
+cycle lets perception noise spin the vehicle); reported in the status.
 """
 
 from __future__ import annotations
@@ -61,6 +63,10 @@ class MPCConfig:
     mu_path_angle: float = 1.0  # μ2
     squared_smoothness: bool = True  # S as Σ Δψ²/ΔT (the evaluation metric) instead of Σ |Δψ|
     w_terminal: float = 1.0
+    w_progress: float = 1.0  # terminal: progress shortfall
+    w_lateral: float = 0.5  # terminal: (end lateral offset / half-width)²
+    w_lookahead: float = 2.0  # terminal: per look-ahead point inside an obstacle
+    w_switch: float = 2.0  # terminal: per parameter changed since the last cycle (tuned)
     lookahead_m: tuple[float, ...] = (10.0, 20.0, 30.0)
     fallback_speed_scale: float = 0.5
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
@@ -111,17 +117,20 @@ class IfdsMpcPlanner:
             (c.w_smooth, SmoothnessCritic(c.mu_heading, c.mu_path_angle, c.squared_smoothness, envelope.dt)),
             (1.0, EnvelopeCritic(envelope.max_turn_rate * envelope.dt, envelope.min_flight_path_angle,
                                  envelope.max_flight_path_angle, envelope.min_altitude, envelope.max_altitude)),
-            (c.w_terminal, TerminalCritic(c.horizon * envelope.cruise_speed * envelope.dt)),
+            (c.w_terminal, TerminalCritic(c.horizon * envelope.cruise_speed * envelope.dt, c.w_progress,
+                                          c.w_lateral, c.w_lookahead, c.w_switch)),
         ]
         # (ρ, σ, speed scale) grid, ρ slowest; the same for every cycle
         self._grid = np.array(list(itertools.product([c.rho * r for r in c.rho_scales], c.sigma_values,
                                                      c.speed_scales)))
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None
+        self._fallback_dir: np.ndarray | None = None
 
     def reset(self) -> None:
         self._sides.clear()
         self._last = None
+        self._fallback_dir = None
 
     # -- candidates -----------------------------------------------------------------
     def _in_range(self, position: np.ndarray, obs: ObstacleArrays) -> ObstacleArrays:
@@ -230,9 +239,17 @@ class IfdsMpcPlanner:
             if engaged[j]:
                 self._sides[int(oid)] = float(params["theta"][best, j])
         env = self.envelope
-        vel = roll.velocities[best, 1] * scale
-        setpoint = Setpoint(state.t + env.dt, state.position + vel * env.dt, vel, float(np.arctan2(vel[1], vel[0])),
-                            yaw_rate=float(wrap_angle(roll.heading[best, 1] - roll.heading[best, 0]) / env.dt))
+        vel = roll.velocities[best, 1]
+        if feasible:
+            self._fallback_dir = None
+        else:
+            if self._fallback_dir is None:
+                self._fallback_dir = vel / max(float(np.linalg.norm(vel)), 1e-9)
+            vel = self._fallback_dir * (scale * env.cruise_speed)
+        yaw = float(np.arctan2(vel[1], vel[0]))
+        turn = float(wrap_angle(yaw - roll.heading[best, 0])) / env.dt
+        setpoint = Setpoint(state.t + env.dt, state.position + vel * env.dt, vel, yaw,
+                            yaw_rate=float(np.clip(turn, -env.max_turn_rate, env.max_turn_rate)))
         mode = "fallback" if not feasible else ("avoid" if len(obs) else "track")
         status = PlannerStatus(mode, feasible, not feasible, time.perf_counter() - t0, len(cost),
                                float(cost[best]) if feasible else float("inf"))
