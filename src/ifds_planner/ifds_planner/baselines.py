@@ -10,7 +10,8 @@ frozen while avoiding. Gains and ranges: see docs/baselines.md for the tuning.
 
 IFDS only: the same IFDS field as the planner with fixed ρ₀, σ₀ and each
 obstacle's natural (then remembered) side, followed one step at a time: the
-MPC machinery with one candidate and a one-step window.
+MPC machinery with one candidate and a one-step window; when that step would
+enter an expanded obstacle it flies the best-clearance step at 0.5·V0.
 """
 
 from __future__ import annotations

@@ -15,10 +15,12 @@ earlier cycle once the UAV came close (Γ < latch_gamma), else the natural
 side, away from the obstacle's centre as seen now.
 
 Fallback when every candidate is infeasible: slow to ``fallback_speed_scale``
-· V0 and hold the best-clearance heading: the first-step direction of the
-candidate with the largest min Γ over the window, chosen when the fallback
-begins and held until a feasible candidate exists again (re-choosing it every
-cycle lets perception noise spin the vehicle); reported in the status.
+· V0 along the best-clearance heading, the first-step direction of the
+candidate with the largest min Γ over the window, re-chosen every cycle;
+reported in the status. ``hold_fallback_heading`` instead holds the heading
+chosen when the fallback began until a feasible candidate exists again. It
+stops perception noise from spinning the vehicle (dense, σ = 3 m: mean S 12.8
+instead of 51) but costs safety (success 86 % instead of 98 %), so it is off.
 """
 
 from __future__ import annotations
@@ -69,6 +71,7 @@ class MPCConfig:
     w_switch: float = 2.0  # terminal: per parameter changed since the last cycle (tuned)
     lookahead_m: tuple[float, ...] = (10.0, 20.0, 30.0)
     fallback_speed_scale: float = 0.5
+    hold_fallback_heading: bool = False  # True: hold the fallback's first heading (see module doc)
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
 
     def __post_init__(self) -> None:
@@ -240,8 +243,9 @@ class IfdsMpcPlanner:
                 self._sides[int(oid)] = float(params["theta"][best, j])
         env = self.envelope
         vel = roll.velocities[best, 1]
-        if feasible:
+        if feasible or not self.config.hold_fallback_heading:
             self._fallback_dir = None
+            vel = vel * scale
         else:
             if self._fallback_dir is None:
                 self._fallback_dir = vel / max(float(np.linalg.norm(vel)), 1e-9)
