@@ -63,10 +63,6 @@ class SuperEllipsoid:
             semi_axes=np.maximum(self.semi_axes + self.growth * t, MIN_SEMI_AXIS_M),
         )
 
-    def with_margin(self, margin_m: float) -> SuperEllipsoid:
-        """Expansion λ chosen so that each semi-axis grows by ``margin_m`` metres."""
-        return replace(self, expansion=(self.semi_axes + margin_m) / self.semi_axes)
-
 
 @dataclass(frozen=True)
 class ObstacleArrays:
