@@ -1,0 +1,33 @@
+"""DSM shadow casting speed (issue target: 1000 × 1000 raster ≤ 0.5 s)."""
+
+import numpy as np
+
+from shadow_predictor.raster import Raster
+from shadow_predictor.shadows import cast_shadows
+from shadow_predictor.sun import SunPosition
+
+
+def test_cast_shadows_1000x1000(benchmark):
+    rng = np.random.default_rng(0)
+    z = np.zeros((1000, 1000))
+    z[:, :150] = rng.uniform(5.0, 25.0, (1000, 150))  # trees and buildings on the west bank
+    z[:, 850:] = rng.uniform(5.0, 25.0, (1000, 150))
+    dsm = Raster(z, (0.0, 0.0), 0.5)
+    field = benchmark(cast_shadows, dsm, SunPosition(235.0, 25.0))
+    assert field.mask.data[:, 150:850].any()
+
+
+def test_mask_to_ellipsoids_1000x1000(benchmark):
+    from shadow_predictor.ellipsoids import extract_obstacles
+
+    grid = Raster(np.zeros((1000, 1000)), (0.0, 0.0), 0.5)
+    xs, ys = grid.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    rng = np.random.default_rng(1)
+    mask = np.zeros(grid.shape, dtype=bool)
+    for _ in range(8):  # the paper's "7 to 8" shadow regions
+        c, a, b, yaw = rng.uniform(50, 450, 2), rng.uniform(10, 40), rng.uniform(5, 15), rng.uniform(0, 3)
+        dx, dy = gx - c[0], gy - c[1]
+        mask |= ((np.cos(yaw) * dx + np.sin(yaw) * dy) / a) ** 2 + ((-np.sin(yaw) * dx + np.cos(yaw) * dy) / b) ** 2 <= 1
+    obstacles = benchmark(extract_obstacles, grid.like(mask))
+    assert len(obstacles) >= 6

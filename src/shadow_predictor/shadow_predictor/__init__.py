@@ -1,0 +1,1 @@
+"""Shadows and glint on the water → tracked, predicted super-ellipsoid obstacles (no ROS)."""

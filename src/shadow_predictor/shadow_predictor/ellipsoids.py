@@ -1,0 +1,100 @@
+"""Shadow masks → super-ellipsoid obstacles (paper §4.1: PCA of each shadow region).
+
+Connected components (8-connectivity, scipy.ndimage) of the mask; per
+component, PCA of its cell centres gives the centre, the principal axes (yaw)
+and the spreads σ₁ ≥ σ₂. A filled ellipse has σ = a/2, so the semi-axes start
+at 2σ and are scaled up until ``coverage`` of the component's cells lie
+inside. A component whose ellipse is more than ``max_area_ratio`` times its
+own area (elongated bends, L shapes, merged blobs) is split in two by k-means
+(scipy.cluster.vq, fixed seed) and each half is fitted again, up to
+``max_depth`` times. The vertical semi-axis spans the flight band.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from glintguard_common.superellipsoid import SuperEllipsoid
+from scipy import ndimage
+from scipy.cluster.vq import kmeans2
+
+from shadow_predictor.raster import Raster
+
+
+@dataclass(frozen=True)
+class ExtractionConfig:
+    min_area_m2: float = 25.0  # smaller shadow specks are ignored
+    coverage: float = 0.98  # fraction of a component's cells inside its ellipse
+    max_area_ratio: float = 1.5  # ellipse area / component area above which it is split
+    max_depth: int = 3
+    z_center_m: float = 80.0
+    z_semi_axis_m: float = 55.0  # 25–135 m: the 40–120 m flight band with room
+
+    def __post_init__(self) -> None:
+        if not 0.5 < self.coverage <= 1.0 or self.max_area_ratio <= 1.0 or self.min_area_m2 < 0:
+            raise ValueError("need 0.5 < coverage <= 1, max_area_ratio > 1, min_area_m2 >= 0")
+
+
+def _fit(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
+    """PCA: centre (2,), semi-axes 2σ (2,), yaw of the major axis, and the points in that frame."""
+    centre = points.mean(axis=0)
+    d = points - centre
+    cov = d.T @ d / len(points)
+    evals, evecs = np.linalg.eigh(cov)  # ascending
+    major = evecs[:, 1]
+    yaw = float(np.arctan2(major[1], major[0]))
+    axes = 2.0 * np.sqrt(np.maximum(evals[::-1], 0.0))
+    rot = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
+    q = d @ rot.T
+    return centre, axes, yaw, q
+
+
+def _ellipses(points: np.ndarray, cell: float, cfg: ExtractionConfig, depth: int) -> list[tuple]:
+    centre, axes, yaw, q = _fit(points)
+    axes = np.maximum(axes, cell / 2.0)
+    r = np.sqrt((q[:, 0] / axes[0]) ** 2 + (q[:, 1] / axes[1]) ** 2)
+    axes = axes * max(1.0, float(np.quantile(r, cfg.coverage))) + cell / 2.0  # cells have extent
+    area_ratio = np.pi * axes[0] * axes[1] / (len(points) * cell * cell)
+    if area_ratio > cfg.max_area_ratio and depth < cfg.max_depth and len(points) >= 8:
+        _, labels = kmeans2(points, 2, minit="++", seed=np.random.default_rng(0))
+        parts = [points[labels == k] for k in (0, 1)]
+        if all(len(p) >= 4 for p in parts):
+            return [e for p in parts for e in _ellipses(p, cell, cfg, depth + 1)]
+    return [(centre, axes, yaw)]
+
+
+def extract_obstacles(mask: Raster, config: ExtractionConfig | None = None, first_id: int = 0
+                      ) -> list[SuperEllipsoid]:
+    """Super-ellipsoids (λ = 1, p = q = 1) covering the shadow cells of ``mask``."""
+    cfg = config or ExtractionConfig()
+    data = np.asarray(mask.data, dtype=bool)
+    labels, n = ndimage.label(data, structure=np.ones((3, 3)))
+    xs, ys = mask.centres()
+    out: list[SuperEllipsoid] = []
+    for k in range(1, n + 1):
+        iy, ix = np.nonzero(labels == k)
+        if len(iy) * mask.cell**2 < cfg.min_area_m2:
+            continue
+        points = np.column_stack((xs[ix], ys[iy]))
+        for centre, axes, yaw in _ellipses(points, mask.cell, cfg, 0):
+            out.append(SuperEllipsoid(center=[centre[0], centre[1], cfg.z_center_m],
+                                      semi_axes=[axes[0], axes[1], cfg.z_semi_axis_m],
+                                      exponents=[1.0, 1.0, 2.0], yaw=yaw, obstacle_id=first_id + len(out)))
+    return out
+
+
+def coverage_and_area(mask: Raster, obstacles: list[SuperEllipsoid]) -> tuple[float, float]:
+    """(fraction of shadow cells inside the union of the ellipses, union area / shadow area)."""
+    xs, ys = mask.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    inside = np.zeros(mask.shape, dtype=bool)
+    for o in obstacles:
+        c, s = np.cos(o.yaw), np.sin(o.yaw)
+        dx, dy = gx - o.center[0], gy - o.center[1]
+        u, v = (c * dx + s * dy) / o.semi_axes[0], (-s * dx + c * dy) / o.semi_axes[1]
+        inside |= np.abs(u) ** (2 * o.exponents[0]) + np.abs(v) ** (2 * o.exponents[1]) <= 1.0
+    shadow = np.asarray(mask.data, dtype=bool)
+    if not shadow.any():
+        return 1.0, 0.0
+    return float((inside & shadow).sum() / shadow.sum()), float(inside.sum() / shadow.sum())

@@ -1,0 +1,49 @@
+"""Masks → super-ellipsoids: PCA recovers known ellipses; coverage and area on a paper-like scene."""
+
+import numpy as np
+import pytest
+from shadow_predictor.ellipsoids import coverage_and_area, extract_obstacles
+from shadow_predictor.raster import Raster
+
+
+def ellipse_mask(grid: Raster, centre, a, b, yaw) -> np.ndarray:
+    xs, ys = grid.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    c, s = np.cos(yaw), np.sin(yaw)
+    dx, dy = gx - centre[0], gy - centre[1]
+    return ((c * dx + s * dy) / a) ** 2 + ((-s * dx + c * dy) / b) ** 2 <= 1.0
+
+
+@pytest.mark.parametrize("centre,a,b,yaw", [((30.0, 20.0), 15.0, 6.0, 0.5), ((55.0, 40.0), 20.0, 12.0, -1.2),
+                                            ((40.0, 40.0), 9.0, 4.0, 2.0)])
+def test_pca_recovers_a_rasterised_ellipse(centre, a, b, yaw):
+    cell = 0.5
+    grid = Raster(np.zeros((160, 200)), (0.0, 0.0), cell)
+    (o,) = extract_obstacles(grid.like(ellipse_mask(grid, centre, a, b, yaw)))
+    np.testing.assert_allclose(o.center[:2], centre, atol=cell)
+    np.testing.assert_allclose(o.semi_axes[:2], [a, b], atol=cell)
+    err = (o.yaw - yaw + np.pi / 2) % np.pi - np.pi / 2  # an ellipse's axis has no sign
+    assert abs(err) * a <= cell  # the end of the major axis within a cell
+
+
+def test_paper_like_scene_is_covered_tightly():
+    grid = Raster(np.zeros((300, 500)), (0.0, 0.0), 1.0)
+    mask = np.zeros(grid.shape, dtype=bool)
+    for centre, a, b, yaw in [((60, 60), 25, 10, 0.3), ((160, 200), 18, 14, 1.0), ((300, 80), 30, 8, -0.4),
+                              ((420, 220), 15, 15, 0.0)]:
+        mask |= ellipse_mask(grid, centre, a, b, yaw)
+    mask[150:170, 250:330] = True  # an L-shaped tree shadow
+    mask[150:230, 250:270] = True
+    obstacles = extract_obstacles(grid.like(mask))
+    cover, area = coverage_and_area(grid.like(mask), obstacles)
+    assert cover >= 0.95
+    assert area <= 1.6
+    assert 5 <= len(obstacles) <= 10  # the paper extracts 7 to 8
+
+
+def test_empty_and_all_shadow_masks():
+    grid = Raster(np.zeros((60, 80)), (0.0, 0.0), 1.0)
+    assert extract_obstacles(grid.like(np.zeros((60, 80), dtype=bool))) == []
+    full = grid.like(np.ones((60, 80), dtype=bool))
+    obstacles = extract_obstacles(full)
+    assert obstacles and coverage_and_area(full, obstacles)[0] >= 0.95

@@ -1,0 +1,91 @@
+"""Sun position against the SPA reference, cast and cloud shadows against geometry."""
+
+import math
+from datetime import UTC, datetime, timedelta, timezone
+
+import numpy as np
+import pytest
+
+from glintguard_common.river import River
+from shadow_predictor.raster import Raster
+from shadow_predictor.shadows import Cloud, cast_shadows, cloud_shadows, shadows_on_water, water_mask
+from shadow_predictor.sun import SunPosition, sun_position
+
+
+def test_spa_reference_example():
+    # Reda & Andreas (2004), NREL/TP-560-34302, the worked example: 2003-10-17 12:30:30 at UTC−7,
+    # 39.742476 N, 105.1786 W, 1830.14 m, 820 mbar, 11 °C → topocentric zenith 50.11162°, azimuth 194.34024°
+    when = datetime(2003, 10, 17, 12, 30, 30, tzinfo=timezone(timedelta(hours=-7)))
+    sun = sun_position(when, 39.742476, -105.1786, altitude_m=1830.14, pressure_pa=82000.0, temperature_c=11.0)
+    assert 90.0 - sun.elevation_deg == pytest.approx(50.11162, abs=1e-4)
+    assert sun.azimuth_deg == pytest.approx(194.34024, abs=1e-4)
+
+
+def test_sun_rejects_naive_time_and_bad_place():
+    with pytest.raises(ValueError):
+        sun_position(datetime(2024, 6, 1, 12), 45.0, 7.0)
+    with pytest.raises(ValueError):
+        sun_position(datetime(2024, 6, 1, 12, tzinfo=UTC), 95.0, 7.0)
+
+
+def test_direction_enu():
+    np.testing.assert_allclose(SunPosition(90.0, 0.0).direction_enu, [1, 0, 0], atol=1e-12)  # east, horizon
+    np.testing.assert_allclose(SunPosition(180.0, 45.0).direction_enu, [0, -math.sqrt(0.5), math.sqrt(0.5)],
+                               atol=1e-12)
+
+
+@pytest.mark.parametrize("elevation", [20.0, 35.0, 60.0])
+def test_vertical_wall_casts_h_over_tan_elevation(elevation):
+    cell, height = 0.5, 12.0
+    z = np.zeros((40, 400))
+    z[:, 40] = height  # a north-south wall at x = 20–20.5 m
+    dsm = Raster(z, (0.0, 0.0), cell)
+    field = cast_shadows(dsm, SunPosition(270.0, elevation))  # sun in the west: shadow to the east
+    row = field.mask.data[20]
+    east = np.nonzero(row[41:])[0]
+    length = (east.max() + 1) * cell if len(east) else 0.0
+    assert not field.night
+    assert length == pytest.approx(height / math.tan(math.radians(elevation)), abs=cell)
+    assert not row[:40].any()  # nothing on the sun's side
+    assert np.all(row[41:41 + len(east)])  # contiguous
+
+
+def test_flat_dsm_casts_no_shadow_and_bad_dsm_is_rejected():
+    flat = Raster(np.full((50, 60), 3.0), (10.0, -5.0), 1.0)
+    assert not cast_shadows(flat, SunPosition(123.0, 15.0)).mask.data.any()
+    bad = np.zeros((5, 5))
+    bad[2, 2] = np.nan
+    with pytest.raises(ValueError, match="NaN"):
+        cast_shadows(Raster(bad, (0.0, 0.0), 1.0), SunPosition(180.0, 30.0))
+
+
+def test_night_is_all_shadow_and_says_so():
+    grid = Raster(np.zeros((10, 10)), (0.0, 0.0), 1.0)
+    for field in (cast_shadows(grid, SunPosition(0.0, -5.0)), cloud_shadows(grid, [], SunPosition(0.0, -5.0))):
+        assert field.night and field.mask.data.all()
+
+
+def test_cloud_shadow_is_displaced_h_tan_zenith_away_from_the_sun():
+    square = np.array([[-10.0, -10.0], [10.0, -10.0], [10.0, 10.0], [-10.0, 10.0]])
+    cloud = Cloud(square, base_height_m=1000.0, velocity=[2.0, 0.0])
+    sun = SunPosition(180.0, 60.0)  # due south: the shadow falls north
+    shift = 1000.0 * math.tan(math.radians(30.0))
+    np.testing.assert_allclose(cloud.shadow_outline(sun, t=5.0).mean(axis=0), [10.0, shift], atol=1e-9)
+    grid = Raster(np.zeros((100, 100)), (-50.0, shift - 50.0), 1.0)
+    mask = cloud_shadows(grid, [cloud], sun, t=5.0).mask.data
+    assert mask.sum() == pytest.approx(400, abs=40)
+    xs, ys = grid.centres()
+    iy, ix = np.nonzero(mask)
+    assert xs[ix].mean() == pytest.approx(10.0, abs=0.6) and ys[iy].mean() == pytest.approx(shift, abs=0.6)
+
+
+def test_only_shadow_on_water_counts_and_grids_must_match():
+    x = np.arange(0.0, 101.0, 2.0)
+    river = River(np.stack((x, np.full_like(x, 50.0)), axis=1), np.full(len(x), 10.0))
+    grid = Raster(np.zeros((100, 100)), (0.0, 0.0), 1.0)
+    water = water_mask(grid, river)
+    everything = grid.like(np.ones((100, 100), dtype=bool))
+    on_water = shadows_on_water(water, everything).mask.data
+    assert on_water.sum() == water.data.sum() == pytest.approx(100 * 20, abs=100)
+    with pytest.raises(ValueError, match="mismatched"):
+        shadows_on_water(water, Raster(np.ones((50, 50), dtype=bool), (0.0, 0.0), 2.0))
