@@ -28,6 +28,7 @@ def test_mask_to_ellipsoids_1000x1000(benchmark):
     for _ in range(8):  # the paper's "7 to 8" shadow regions
         c, a, b, yaw = rng.uniform(50, 450, 2), rng.uniform(10, 40), rng.uniform(5, 15), rng.uniform(0, 3)
         dx, dy = gx - c[0], gy - c[1]
-        mask |= ((np.cos(yaw) * dx + np.sin(yaw) * dy) / a) ** 2 + ((-np.sin(yaw) * dx + np.cos(yaw) * dy) / b) ** 2 <= 1
+        u, v = np.cos(yaw) * dx + np.sin(yaw) * dy, -np.sin(yaw) * dx + np.cos(yaw) * dy
+        mask |= (u / a) ** 2 + (v / b) ** 2 <= 1
     obstacles = benchmark(extract_obstacles, grid.like(mask))
     assert len(obstacles) >= 6

@@ -15,10 +15,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from glintguard_common.superellipsoid import SuperEllipsoid
 from scipy import ndimage
 from scipy.cluster.vq import kmeans2
 
+from glintguard_common.superellipsoid import SuperEllipsoid
 from shadow_predictor.raster import Raster
 
 

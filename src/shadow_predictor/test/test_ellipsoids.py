@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+
 from shadow_predictor.ellipsoids import coverage_and_area, extract_obstacles
 from shadow_predictor.raster import Raster
 
