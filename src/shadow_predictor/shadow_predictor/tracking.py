@@ -1,0 +1,142 @@
+"""EKF tracks of shadow obstacles (paper eq. 3-2) with filterpy, Hungarian association.
+
+State x = [c_x, c_y, v_x, v_y, a, b, ȧ, ḃ] (centre, drift velocity, horizontal
+semi-axes and their rates), constant-velocity / constant-growth motion f;
+measurement z = [c_x, c_y, a, b] from the extracted ellipse, h(x) = H x. The
+yaw and the vertical extent are taken from the latest matched measurement.
+
+Association: Mahalanobis distance d² = yᵀ S⁻¹ y of every (track, detection)
+pair, gated at the χ²(4) 99 % quantile, solved by scipy's
+``linear_sum_assignment``. Tracks are tentative until ``confirm_hits``
+matches, and deleted after ``max_misses`` cycles without one; ids never repeat.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+from filterpy.kalman import ExtendedKalmanFilter
+from scipy.optimize import linear_sum_assignment
+from scipy.stats import chi2
+
+from glintguard_common.superellipsoid import SuperEllipsoid
+
+H = np.zeros((4, 8))
+H[0, 0] = H[1, 1] = H[2, 4] = H[3, 5] = 1.0
+GATE = float(chi2.ppf(0.99, df=4))
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    dt: float = 0.1
+    position_noise_m: float = 0.5  # measurement σ of the centre
+    axis_noise_m: float = 0.5  # measurement σ of a semi-axis
+    accel_noise: float = 0.2  # process σ of the drift acceleration [m/s²]
+    growth_noise: float = 0.05  # process σ of the growth-rate change [m/s²]
+    confirm_hits: int = 3
+    max_misses: int = 5
+    n_sigma: float = 2.0  # predicted extents inflated by n_sigma · position σ
+
+    def __post_init__(self) -> None:
+        if min(self.dt, self.position_noise_m, self.axis_noise_m, self.accel_noise, self.growth_noise) <= 0:
+            raise ValueError("dt and the noise levels must be positive")
+
+
+def _transition(dt: float) -> np.ndarray:
+    f = np.eye(8)
+    f[0, 2] = f[1, 3] = f[4, 6] = f[5, 7] = dt
+    return f
+
+
+def _process_noise(dt: float, accel: float, growth: float) -> np.ndarray:
+    """Piecewise-constant white acceleration for the (position, velocity) and (axis, rate) pairs."""
+    block = np.array([[dt**4 / 4, dt**3 / 2], [dt**3 / 2, dt**2]])
+    q = np.zeros((8, 8))
+    for (i, j), s in zip(((0, 2), (1, 3), (4, 6), (5, 7)), (accel, accel, growth, growth), strict=True):
+        q[np.ix_([i, j], [i, j])] = block * s**2
+    return q
+
+
+class Track:
+    def __init__(self, track_id: int, obs: SuperEllipsoid, cfg: TrackerConfig) -> None:
+        self.id = track_id
+        self.hits, self.misses = 1, 0
+        self.last = obs
+        self.ekf = ExtendedKalmanFilter(dim_x=8, dim_z=4)
+        self.ekf.x = np.array([obs.center[0], obs.center[1], 0, 0, obs.semi_axes[0], obs.semi_axes[1], 0, 0.0])
+        self.ekf.P = np.diag([cfg.position_noise_m**2] * 2 + [2.0**2] * 2 + [cfg.axis_noise_m**2] * 2 + [0.2**2] * 2)
+        self.ekf.R = np.diag([cfg.position_noise_m**2] * 2 + [cfg.axis_noise_m**2] * 2)
+        self.ekf.F = _transition(cfg.dt)
+        self.ekf.Q = _process_noise(cfg.dt, cfg.accel_noise, cfg.growth_noise)
+
+    def predict(self) -> None:
+        self.ekf.predict()
+
+    def innovation(self, z: np.ndarray) -> float:
+        y = z - H @ self.ekf.x
+        s = H @ self.ekf.P @ H.T + self.ekf.R
+        return float(y @ np.linalg.solve(s, y))
+
+    def update(self, obs: SuperEllipsoid) -> None:
+        z = np.array([obs.center[0], obs.center[1], obs.semi_axes[0], obs.semi_axes[1]])
+        self.ekf.update(z, HJacobian=lambda x: H, Hx=lambda x: H @ x)
+        self.last, self.hits, self.misses = obs, self.hits + 1, 0
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return self.ekf.x[2:4]
+
+
+class ShadowTracker:
+    def __init__(self, config: TrackerConfig | None = None) -> None:
+        self.config = config or TrackerConfig()
+        self.tracks: list[Track] = []
+        self._ids = itertools.count()
+
+    def step(self, detections: list[SuperEllipsoid]) -> list[Track]:
+        """One cycle: predict, associate, update, birth and deletion; returns the confirmed tracks."""
+        for track in self.tracks:
+            track.predict()
+        z = [np.array([d.center[0], d.center[1], d.semi_axes[0], d.semi_axes[1]]) for d in detections]
+        cost = np.full((len(self.tracks), len(z)), 1e9)
+        for i, track in enumerate(self.tracks):
+            for j, zj in enumerate(z):
+                d2 = track.innovation(zj)
+                if d2 <= GATE:
+                    cost[i, j] = d2
+        matched_t, matched_d = set(), set()
+        if cost.size:
+            for i, j in zip(*linear_sum_assignment(cost), strict=True):
+                if cost[i, j] < 1e9:
+                    self.tracks[i].update(detections[j])
+                    matched_t.add(i)
+                    matched_d.add(j)
+        for i, track in enumerate(self.tracks):
+            if i not in matched_t:
+                track.misses += 1
+        self.tracks = [t for t in self.tracks if t.misses <= self.config.max_misses]
+        for j, det in enumerate(detections):
+            if j not in matched_d:
+                self.tracks.append(Track(next(self._ids), det, self.config))
+        return [t for t in self.tracks if t.hits >= self.config.confirm_hits]
+
+    def predicted_obstacles(self, horizon_s: float = 0.0) -> list[SuperEllipsoid]:
+        """Confirmed tracks as obstacles with their estimated velocity and growth, described
+        ``horizon_s`` ahead, extents inflated by n_sigma · the predicted position σ."""
+        out = []
+        f = _transition(horizon_s)
+        q = _process_noise(horizon_s, self.config.accel_noise, self.config.growth_noise)
+        for t in self.tracks:
+            if t.hits < self.config.confirm_hits:
+                continue
+            x = f @ t.ekf.x
+            p = f @ t.ekf.P @ f.T + q
+            sigma = float(np.sqrt(max(p[0, 0], p[1, 1])))
+            axes = np.maximum(x[4:6], 0.5) + self.config.n_sigma * sigma
+            out.append(SuperEllipsoid(center=[x[0], x[1], t.last.center[2]],
+                                      semi_axes=[axes[0], axes[1], t.last.semi_axes[2]],
+                                      exponents=t.last.exponents, yaw=t.last.yaw,
+                                      velocity=[x[2], x[3], 0.0], growth=[x[6], x[7], 0.0], obstacle_id=t.id))
+        return out
