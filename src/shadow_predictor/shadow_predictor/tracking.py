@@ -122,16 +122,17 @@ class ShadowTracker:
                 self.tracks.append(Track(next(self._ids), det, self.config))
         return [t for t in self.tracks if t.hits >= self.config.confirm_hits]
 
-    def predicted_obstacles(self, horizon_s: float = 0.0) -> list[SuperEllipsoid]:
-        """Confirmed tracks as obstacles with their estimated velocity and growth, described
-        ``horizon_s`` ahead, extents inflated by n_sigma · the predicted position σ."""
+    def predicted_obstacles(self, inflate_for_s: float = 0.0) -> list[SuperEllipsoid]:
+        """Confirmed tracks as obstacles now, with their estimated velocity and growth, the
+        extents inflated by n_sigma · the position σ predicted ``inflate_for_s`` ahead, so that a
+        planner extrapolating them over its horizon sees a conservative obstacle."""
         out = []
-        f = _transition(horizon_s)
-        q = _process_noise(horizon_s, self.config.accel_noise, self.config.growth_noise)
+        f = _transition(inflate_for_s)
+        q = _process_noise(inflate_for_s, self.config.accel_noise, self.config.growth_noise)
         for t in self.tracks:
             if t.hits < self.config.confirm_hits:
                 continue
-            x = f @ t.ekf.x
+            x = t.ekf.x
             p = f @ t.ekf.P @ f.T + q
             sigma = float(np.sqrt(max(p[0, 0], p[1, 1])))
             axes = np.maximum(x[4:6], 0.5) + self.config.n_sigma * sigma

@@ -20,8 +20,8 @@ def test_recovers_a_drift_velocity_from_noisy_measurements():
     (track,) = tracker.tracks
     assert np.linalg.norm(track.velocity - v) <= 0.3
     (pred,) = tracker.predicted_obstacles(2.0)
-    truth = np.array([100.0, 50.0]) + v * 5.0
-    assert np.linalg.norm(pred.center[:2] - truth) <= 1.5
+    truth = np.array([100.0, 50.0]) + v * 5.0  # 2 s after the last measurement
+    assert np.linalg.norm(pred.at(2.0).center[:2] - truth) <= 1.5
     assert pred.semi_axes[0] > 10.0  # inflated by the predicted uncertainty
 
 

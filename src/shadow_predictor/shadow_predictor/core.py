@@ -1,0 +1,74 @@
+"""The shadow-predictor node core: sun, DSM, clouds and observed masks in → tracked obstacles out.
+
+Each cycle: terrain shadows (recast only when the sun has moved more than
+``recast_deg``), cloud shadows at the cycle's time, and any observed mask
+(e.g. from a camera-based detector, on the same grid) are united and cut to
+the water; the mask becomes super-ellipsoids (PCA), which update the EKF
+tracks; the confirmed tracks are the output, inflated for the planner's
+horizon. At night everything is shadow: the output says ``night`` and has no
+obstacles (there is nothing to observe).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from glintguard_common.superellipsoid import SuperEllipsoid
+from shadow_predictor.ellipsoids import ExtractionConfig, extract_obstacles
+from shadow_predictor.raster import Raster
+from shadow_predictor.shadows import Cloud, ShadowField, cast_shadows, cloud_shadows, shadows_on_water
+from shadow_predictor.sun import SunPosition
+from shadow_predictor.tracking import ShadowTracker, TrackerConfig
+
+
+@dataclass(frozen=True)
+class PredictorConfig:
+    extraction: ExtractionConfig = field(default_factory=ExtractionConfig)
+    tracker: TrackerConfig = field(default_factory=TrackerConfig)
+    horizon_s: float = 2.0  # N·ΔT of the planner
+    recast_deg: float = 0.05
+
+    def __post_init__(self) -> None:
+        if self.horizon_s < 0 or self.recast_deg <= 0:
+            raise ValueError("horizon_s must be >= 0 and recast_deg > 0")
+
+
+@dataclass(frozen=True)
+class PredictorOutput:
+    t: float
+    obstacles: list[SuperEllipsoid]
+    night: bool
+    shadow: ShadowField
+
+
+class ShadowPredictorCore:
+    def __init__(self, water: Raster, dsm: Raster | None = None, config: PredictorConfig | None = None) -> None:
+        if dsm is not None and not dsm.same_grid(water):
+            raise ValueError("the DSM and the water mask must share one grid")
+        self.water, self.dsm = water, dsm
+        self.config = config or PredictorConfig()
+        self.tracker = ShadowTracker(self.config.tracker)
+        self._terrain: tuple[SunPosition, ShadowField] | None = None
+
+    def _terrain_shadow(self, sun: SunPosition) -> ShadowField | None:
+        if self.dsm is None:
+            return None
+        cached = self._terrain
+        if cached is None or max(abs(cached[0].azimuth_deg - sun.azimuth_deg),
+                                 abs(cached[0].elevation_deg - sun.elevation_deg)) > self.config.recast_deg:
+            self._terrain = (sun, cast_shadows(self.dsm, sun))
+        return self._terrain[1]
+
+    def step(self, t: float, sun: SunPosition, clouds: list[Cloud] | None = None,
+             observed: Raster | None = None) -> PredictorOutput:
+        fields: list[ShadowField | Raster] = [cloud_shadows(self.water, clouds or [], sun, t)]
+        terrain = self._terrain_shadow(sun)
+        if terrain is not None:
+            fields.append(terrain)
+        if observed is not None:
+            fields.append(observed)
+        shadow = shadows_on_water(self.water, *fields)
+        if shadow.night:
+            return PredictorOutput(t, [], True, shadow)
+        self.tracker.step(extract_obstacles(shadow.mask, self.config.extraction))
+        return PredictorOutput(t, self.tracker.predicted_obstacles(self.config.horizon_s), False, shadow)
