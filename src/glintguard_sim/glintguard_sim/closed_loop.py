@@ -57,7 +57,6 @@ class Episode:
     fallback_steps: int
     reached_goal: bool
     config: SimConfig
-    predicted_paths: list[np.ndarray] = field(default_factory=list, repr=False)
 
     def trajectory_rows(self) -> np.ndarray:
         """t, x, y, z, vx, vy, vz, yaw, pitch per control step."""
@@ -108,8 +107,7 @@ def initial_state(scenario: Scenario, speed: float) -> UAVState:
     return UAVState(0.0, scenario.start, np.append(tan * speed, 0.0), float(np.arctan2(tan[1], tan[0])))
 
 
-def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None,
-                keep_predictions: bool = False) -> Episode:
+def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None) -> Episode:
     cfg = cfg or SimConfig()
     env = cfg.envelope
     planner = make_planner(algorithm, scenario, cfg)
@@ -119,7 +117,6 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     steps = int(round(scenario.time_limit / env.dt))
     rec = np.empty((steps + 1, 7))
     step_s = np.empty(steps)
-    predictions: list[np.ndarray] = []
     fallback = 0
     reached = False
     s = vehicle.state
@@ -139,8 +136,6 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
         result = core.tick(s.t)
         step_s[n - 1] = time.perf_counter() - t0
         fallback += result.status.fallback_active
-        if keep_predictions:
-            predictions.append(result.predicted_path)
         s = vehicle.step(result.setpoint, env.dt)
         rec[n] = (s.t, *s.position, s.yaw, 0.0, 0.0)
         vel.append(s.velocity)
@@ -149,4 +144,4 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
             break
     rec = rec[: n + 1]
     return Episode(scenario, algorithm, rec[:, 0], rec[:, 1:4], np.array(vel), rec[:, 4], step_s[:n],
-                   fallback, reached, cfg, predictions)
+                   fallback, reached, cfg)
