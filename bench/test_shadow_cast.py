@@ -1,5 +1,7 @@
 """DSM shadow casting speed (issue target: 1000 × 1000 raster ≤ 0.5 s)."""
 
+import copy
+
 import numpy as np
 
 from shadow_predictor.raster import Raster
@@ -32,3 +34,24 @@ def test_mask_to_ellipsoids_1000x1000(benchmark):
         mask |= (u / a) ** 2 + (v / b) ** 2 <= 1
     obstacles = benchmark(extract_obstacles, grid.like(mask))
     assert len(obstacles) >= 6
+
+
+def test_ekf_cycle_50_tracks(benchmark):
+    """One tracker cycle (predict, gate, assign, update) with 50 confirmed tracks (target ≤ 2 ms)."""
+    from glintguard_common.superellipsoid import SuperEllipsoid
+    from shadow_predictor.tracking import ShadowTracker
+
+    rng = np.random.default_rng(2)
+    centres = rng.uniform(0, 1000, (50, 2))
+    tracker = ShadowTracker()
+
+    def detections(k):
+        c = centres + 0.1 * k * np.array([1.0, 0.5]) + rng.normal(0, 0.3, centres.shape)
+        return [SuperEllipsoid(center=[x, y, 80.0], semi_axes=[8.0, 5.0, 55.0]) for x, y in c]
+
+    for k in range(5):
+        tracker.step(detections(k))
+    dets = detections(5)
+    confirmed = benchmark.pedantic(lambda t: t.step(dets), setup=lambda: ((copy.deepcopy(tracker),), {}),
+                                   rounds=200)
+    assert len(confirmed) == 50 and len(tracker.tracks) == 50

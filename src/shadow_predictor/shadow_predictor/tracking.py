@@ -74,11 +74,6 @@ class Track:
     def predict(self) -> None:
         self.ekf.predict()
 
-    def innovation(self, z: np.ndarray) -> float:
-        y = z - H @ self.ekf.x
-        s = H @ self.ekf.P @ H.T + self.ekf.R
-        return float(y @ np.linalg.solve(s, y))
-
     def update(self, obs: SuperEllipsoid) -> None:
         z = np.array([obs.center[0], obs.center[1], obs.semi_axes[0], obs.semi_axes[1]])
         self.ekf.update(z, HJacobian=lambda x: H, Hx=lambda x: H @ x)
@@ -99,13 +94,7 @@ class ShadowTracker:
         """One cycle: predict, associate, update, birth and deletion; returns the confirmed tracks."""
         for track in self.tracks:
             track.predict()
-        z = [np.array([d.center[0], d.center[1], d.semi_axes[0], d.semi_axes[1]]) for d in detections]
-        cost = np.full((len(self.tracks), len(z)), 1e9)
-        for i, track in enumerate(self.tracks):
-            for j, zj in enumerate(z):
-                d2 = track.innovation(zj)
-                if d2 <= GATE:
-                    cost[i, j] = d2
+        cost = self._gated_distances(detections)
         matched_t, matched_d = set(), set()
         if cost.size:
             for i, j in zip(*linear_sum_assignment(cost), strict=True):
@@ -121,6 +110,17 @@ class ShadowTracker:
             if j not in matched_d:
                 self.tracks.append(Track(next(self._ids), det, self.config))
         return [t for t in self.tracks if t.hits >= self.config.confirm_hits]
+
+    def _gated_distances(self, detections: list[SuperEllipsoid]) -> np.ndarray:
+        """Mahalanobis d² (tracks × detections), 1e9 outside the gate; all pairs at once."""
+        if not self.tracks or not detections:
+            return np.full((len(self.tracks), len(detections)), 1e9)
+        z = np.array([[d.center[0], d.center[1], d.semi_axes[0], d.semi_axes[1]] for d in detections])
+        x = np.array([t.ekf.x for t in self.tracks])
+        s = np.array([H @ t.ekf.P @ H.T + t.ekf.R for t in self.tracks])  # (T, 4, 4)
+        y = z[None, :, :] - (x @ H.T)[:, None, :]  # (T, D, 4)
+        d2 = np.einsum("tdi,tij,tdj->td", y, np.linalg.inv(s), y)
+        return np.where(d2 <= GATE, d2, 1e9)
 
     def predicted_obstacles(self, inflate_for_s: float = 0.0) -> list[SuperEllipsoid]:
         """Confirmed tracks as obstacles now, with their estimated velocity and growth, the
