@@ -5,8 +5,9 @@ Each cycle: terrain shadows (recast only when the sun has moved more than
 (e.g. from a camera-based detector, on the same grid) are united and cut to
 the water; the mask becomes super-ellipsoids (PCA), which update the EKF
 tracks; the confirmed tracks are the output, inflated for the planner's
-horizon. At night everything is shadow: the output says ``night`` and has no
-obstacles (there is nothing to observe).
+horizon, each with its kind (the source with most cells inside it: terrain,
+cloud or observed shadow) and covariance. At night everything is shadow: the
+output says ``night`` and has no obstacles (there is nothing to observe).
 """
 
 from __future__ import annotations
@@ -14,11 +15,11 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from glintguard_common.superellipsoid import SuperEllipsoid
-from shadow_predictor.ellipsoids import ExtractionConfig, extract_obstacles
+from shadow_predictor.ellipsoids import ExtractionConfig, classify, extract_obstacles
 from shadow_predictor.raster import Raster
 from shadow_predictor.shadows import Cloud, ShadowField, cast_shadows, cloud_shadows, shadows_on_water
 from shadow_predictor.sun import SunPosition
-from shadow_predictor.tracking import ShadowTracker, TrackerConfig
+from shadow_predictor.tracking import ShadowTracker, TrackedObstacle, TrackerConfig
 
 
 @dataclass(frozen=True)
@@ -36,9 +37,13 @@ class PredictorConfig:
 @dataclass(frozen=True)
 class PredictorOutput:
     t: float
-    obstacles: list[SuperEllipsoid]
+    tracks: list[TrackedObstacle]
     night: bool
     shadow: ShadowField
+
+    @property
+    def obstacles(self) -> list[SuperEllipsoid]:
+        return [t.obstacle for t in self.tracks]
 
 
 class ShadowPredictorCore:
@@ -61,14 +66,16 @@ class ShadowPredictorCore:
 
     def step(self, t: float, sun: SunPosition, clouds: list[Cloud] | None = None,
              observed: Raster | None = None) -> PredictorOutput:
-        fields: list[ShadowField | Raster] = [cloud_shadows(self.water, clouds or [], sun, t)]
+        sources: dict[str, ShadowField | Raster] = {"cloud_shadow": cloud_shadows(self.water, clouds or [], sun, t)}
         terrain = self._terrain_shadow(sun)
         if terrain is not None:
-            fields.append(terrain)
+            sources["terrain_shadow"] = terrain
         if observed is not None:
-            fields.append(observed)
-        shadow = shadows_on_water(self.water, *fields)
+            sources["observed_shadow"] = observed
+        shadow = shadows_on_water(self.water, *sources.values())
         if shadow.night:
             return PredictorOutput(t, [], True, shadow)
-        self.tracker.step(extract_obstacles(shadow.mask, self.config.extraction))
-        return PredictorOutput(t, self.tracker.predicted_obstacles(self.config.horizon_s), False, shadow)
+        detections = extract_obstacles(shadow.mask, self.config.extraction)
+        kinds = classify({k: shadows_on_water(self.water, v).mask for k, v in sources.items()}, detections)
+        self.tracker.step(detections, kinds)
+        return PredictorOutput(t, self.tracker.predicted_tracks(self.config.horizon_s), False, shadow)

@@ -84,16 +84,28 @@ def extract_obstacles(mask: Raster, config: ExtractionConfig | None = None, firs
     return out
 
 
+def classify(mask_sources: dict[str, Raster], obstacles: list[SuperEllipsoid]) -> list[str]:
+    """The source with the most shadow cells inside each obstacle's ellipse (ties: first listed)."""
+    names = list(mask_sources)
+    counts = np.array([[np.sum(_inside(src, o) & np.asarray(src.data, dtype=bool)) for o in obstacles]
+                       for src in mask_sources.values()]).reshape(len(names), len(obstacles))
+    return [names[int(np.argmax(counts[:, k]))] for k in range(len(obstacles))]
+
+
+def _inside(grid: Raster, o: SuperEllipsoid) -> np.ndarray:
+    xs, ys = grid.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    c, s = np.cos(o.yaw), np.sin(o.yaw)
+    dx, dy = gx - o.center[0], gy - o.center[1]
+    u, v = (c * dx + s * dy) / o.semi_axes[0], (-s * dx + c * dy) / o.semi_axes[1]
+    return np.abs(u) ** (2 * o.exponents[0]) + np.abs(v) ** (2 * o.exponents[1]) <= 1.0
+
+
 def coverage_and_area(mask: Raster, obstacles: list[SuperEllipsoid]) -> tuple[float, float]:
     """(fraction of shadow cells inside the union of the ellipses, union area / shadow area)."""
-    xs, ys = mask.centres()
-    gx, gy = np.meshgrid(xs, ys)
     inside = np.zeros(mask.shape, dtype=bool)
     for o in obstacles:
-        c, s = np.cos(o.yaw), np.sin(o.yaw)
-        dx, dy = gx - o.center[0], gy - o.center[1]
-        u, v = (c * dx + s * dy) / o.semi_axes[0], (-s * dx + c * dy) / o.semi_axes[1]
-        inside |= np.abs(u) ** (2 * o.exponents[0]) + np.abs(v) ** (2 * o.exponents[1]) <= 1.0
+        inside |= _inside(mask, o)
     shadow = np.asarray(mask.data, dtype=bool)
     if not shadow.any():
         return 1.0, 0.0

@@ -59,9 +59,19 @@ def _process_noise(dt: float, accel: float, growth: float) -> np.ndarray:
     return q
 
 
+@dataclass(frozen=True)
+class TrackedObstacle:
+    """A confirmed track as the planner sees it, with its kind and state covariance."""
+
+    obstacle: SuperEllipsoid
+    kind: str  # e.g. "terrain_shadow", "cloud_shadow", "observed_shadow"
+    covariance: np.ndarray  # (8, 8) over [c_x, c_y, v_x, v_y, a, b, ȧ, ḃ], inflated for the horizon
+
+
 class Track:
-    def __init__(self, track_id: int, obs: SuperEllipsoid, cfg: TrackerConfig) -> None:
+    def __init__(self, track_id: int, obs: SuperEllipsoid, cfg: TrackerConfig, kind: str = "shadow") -> None:
         self.id = track_id
+        self.kind = kind
         self.hits, self.misses = 1, 0
         self.last = obs
         self.ekf = ExtendedKalmanFilter(dim_x=8, dim_z=4)
@@ -74,10 +84,10 @@ class Track:
     def predict(self) -> None:
         self.ekf.predict()
 
-    def update(self, obs: SuperEllipsoid) -> None:
+    def update(self, obs: SuperEllipsoid, kind: str) -> None:
         z = np.array([obs.center[0], obs.center[1], obs.semi_axes[0], obs.semi_axes[1]])
         self.ekf.update(z, HJacobian=lambda x: H, Hx=lambda x: H @ x)
-        self.last, self.hits, self.misses = obs, self.hits + 1, 0
+        self.last, self.kind, self.hits, self.misses = obs, kind, self.hits + 1, 0
 
     @property
     def velocity(self) -> np.ndarray:
@@ -90,8 +100,10 @@ class ShadowTracker:
         self.tracks: list[Track] = []
         self._ids = itertools.count()
 
-    def step(self, detections: list[SuperEllipsoid]) -> list[Track]:
-        """One cycle: predict, associate, update, birth and deletion; returns the confirmed tracks."""
+    def step(self, detections: list[SuperEllipsoid], kinds: list[str] | None = None) -> list[Track]:
+        """One cycle: predict, associate, update, birth and deletion; returns the confirmed tracks.
+        ``kinds``: the source of each detection (default "shadow")."""
+        kinds = kinds or ["shadow"] * len(detections)
         for track in self.tracks:
             track.predict()
         cost = self._gated_distances(detections)
@@ -99,7 +111,7 @@ class ShadowTracker:
         if cost.size:
             for i, j in zip(*linear_sum_assignment(cost), strict=True):
                 if cost[i, j] < 1e9:
-                    self.tracks[i].update(detections[j])
+                    self.tracks[i].update(detections[j], kinds[j])
                     matched_t.add(i)
                     matched_d.add(j)
         for i, track in enumerate(self.tracks):
@@ -108,7 +120,7 @@ class ShadowTracker:
         self.tracks = [t for t in self.tracks if t.misses <= self.config.max_misses]
         for j, det in enumerate(detections):
             if j not in matched_d:
-                self.tracks.append(Track(next(self._ids), det, self.config))
+                self.tracks.append(Track(next(self._ids), det, self.config, kinds[j]))
         return [t for t in self.tracks if t.hits >= self.config.confirm_hits]
 
     def _gated_distances(self, detections: list[SuperEllipsoid]) -> np.ndarray:
@@ -123,6 +135,9 @@ class ShadowTracker:
         return np.where(d2 <= GATE, d2, 1e9)
 
     def predicted_obstacles(self, inflate_for_s: float = 0.0) -> list[SuperEllipsoid]:
+        return [t.obstacle for t in self.predicted_tracks(inflate_for_s)]
+
+    def predicted_tracks(self, inflate_for_s: float = 0.0) -> list[TrackedObstacle]:
         """Confirmed tracks as obstacles now, with their estimated velocity and growth, the
         extents inflated by n_sigma · the position σ predicted ``inflate_for_s`` ahead, so that a
         planner extrapolating them over its horizon sees a conservative obstacle."""
@@ -136,8 +151,9 @@ class ShadowTracker:
             p = f @ t.ekf.P @ f.T + q
             sigma = float(np.sqrt(max(p[0, 0], p[1, 1])))
             axes = np.maximum(x[4:6], 0.5) + self.config.n_sigma * sigma
-            out.append(SuperEllipsoid(center=[x[0], x[1], t.last.center[2]],
+            obstacle = SuperEllipsoid(center=[x[0], x[1], t.last.center[2]],
                                       semi_axes=[axes[0], axes[1], t.last.semi_axes[2]],
                                       exponents=t.last.exponents, yaw=t.last.yaw,
-                                      velocity=[x[2], x[3], 0.0], growth=[x[6], x[7], 0.0], obstacle_id=t.id))
+                                      velocity=[x[2], x[3], 0.0], growth=[x[6], x[7], 0.0], obstacle_id=t.id)
+            out.append(TrackedObstacle(obstacle, t.kind, p))
         return out

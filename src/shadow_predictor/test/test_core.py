@@ -56,3 +56,19 @@ def test_night_and_mismatched_grids():
     assert out.night and out.obstacles == []
     with pytest.raises(ValueError):
         ShadowPredictorCore(water, dsm=Raster(np.zeros((10, 10)), (0.0, 0.0), 1.0))
+
+
+def test_tracks_carry_their_kind_and_covariance():
+    grid, water = scene()  # river 40–160 m north, along x
+    dsm = np.zeros(grid.shape)
+    dsm[170:175, 20:80] = 25.0  # a tree belt on the north bank; a sun in the north casts it onto the water
+    sun = SunPosition(0.0, 40.0)
+    offset = Cloud(blob(0.0, 0.0, 1.0, 1.0), 900.0, [1.0, 0.0]).shadow_outline(sun).mean(axis=0)
+    core = ShadowPredictorCore(water, dsm=grid.like(dsm))
+    for k in range(5):
+        out = core.step(0.1 * k, sun, [Cloud(blob(220.0, 80.0, 12.0, 8.0) - offset, 900.0, [1.0, 0.0])])
+    assert sorted(t.kind for t in out.tracks) == ["cloud_shadow", "terrain_shadow"]
+    for t in out.tracks:
+        assert t.covariance.shape == (8, 8)
+        np.testing.assert_allclose(t.covariance, t.covariance.T)
+        assert np.all(np.linalg.eigvalsh(t.covariance) > 0)
