@@ -41,7 +41,8 @@ def _positive_int(text: str) -> int:
 
 
 def _config(args: argparse.Namespace) -> SimConfig:
-    cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0)
+    cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0,
+                    track_obstacles=getattr(args, "track", False))
     if getattr(args, "horizon", None):
         cfg = replace(cfg, mpc=replace(cfg.mpc, horizon=args.horizon))
     return cfg
@@ -68,6 +69,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--algorithms", type=_algorithms, default=ALGORITHMS)
     p.add_argument("--noise-sigma", type=float, default=0.0, help="σ [m] of noise on perceived obstacle centres")
     p.add_argument("--horizon", type=_positive_int, default=None, help="MPC horizon N (default 20)")
+    p.add_argument("--track", action="store_true",
+                   help="perceive through the shadow predictor's EKF tracker (estimated motion, not the truth)")
     _common(p, 50)
 
     p = sub.add_parser("scenario", help="write one scenario as JSON")
@@ -84,6 +87,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--scenario", choices=FAMILIES, default="dense")
     p.add_argument("--sigmas", default="0,1,2,3,4")
     p.add_argument("--algorithms", type=_algorithms, default=ALGORITHMS)
+    p.add_argument("--track", action="store_true", help="perceive through the EKF tracker")
     _common(p, 20)
     return parser
 

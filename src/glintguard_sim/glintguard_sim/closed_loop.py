@@ -3,7 +3,11 @@
 The planner sees the obstacles expanded by the safety margin and, with
 ``noise_sigma_m`` > 0, with Gaussian noise on their centres, drawn afresh
 every step from a generator seeded by the scenario alone (so every algorithm
-meets the same noise). Scoring always uses the truth.
+meets the same noise). Without tracking it is also told each obstacle's true
+velocity and growth; with ``track_obstacles`` the noisy detections (shape
+only) go through the shadow predictor's EKF tracker, and the planner gets the
+tracks: estimated motion, ids and extents inflated for the horizon. Scoring
+always uses the truth.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ import numpy as np
 
 from glintguard_common.camera import CAMERAS
 from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
+from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
 from glintguard_sim import metrics
 from glintguard_sim.coverage import WaterRaster, coverage
 from glintguard_sim.scenario import FAMILIES, Scenario
@@ -24,6 +29,7 @@ from ifds_planner.core import CoreConfig, PlannerCore
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.plan import Planner
 from ifds_planner.reference import CenterlineField
+from shadow_predictor.tracking import ShadowTracker, TrackerConfig
 
 ALGORITHMS = ("pid", "ifds", "ifds_mpc")
 
@@ -37,6 +43,7 @@ class SimConfig:
     safety_margin_m: float = 6.0
     noise_sigma_m: float = 0.0
     camera: str = "paper"
+    track_obstacles: bool = False
 
     def __post_init__(self) -> None:
         if self.safety_margin_m < 0 or self.noise_sigma_m < 0:
@@ -107,6 +114,13 @@ def initial_state(scenario: Scenario, speed: float) -> UAVState:
     return UAVState(0.0, scenario.start, np.append(tan * speed, 0.0), float(np.arctan2(tan[1], tan[0])))
 
 
+def _tracked(tracker: ShadowTracker, detected: ObstacleArrays, horizon_s: float) -> ObstacleArrays:
+    """Detections (shapes now, motion unknown) → EKF tracks → what the planner sees."""
+    tracker.step([SuperEllipsoid(center=c, semi_axes=a, exponents=e, yaw=y) for c, a, e, y in
+                  zip(detected.center, detected.semi_axes, detected.exponents, detected.yaw, strict=True)])
+    return ObstacleArrays.from_obstacles(tracker.predicted_obstacles(horizon_s))
+
+
 def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None) -> Episode:
     cfg = cfg or SimConfig()
     env = cfg.envelope
@@ -115,21 +129,25 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     noise_rng = np.random.default_rng([FAMILIES.index(scenario.family), scenario.seed, 17])
     vehicle = PointMassVehicle(env, initial_state(scenario, env.cruise_speed))
     steps = int(round(scenario.time_limit / env.dt))
-    rec = np.empty((steps + 1, 7))
+    rec = np.empty((steps + 1, 5))  # t, x, y, z, yaw
     step_s = np.empty(steps)
     fallback = 0
     reached = False
     s = vehicle.state
-    rec[0] = (s.t, *s.position, s.yaw, 0.0, 0.0)
+    rec[0] = (s.t, *s.position, s.yaw)
     vel = [s.velocity]
     n = 0
     core = PlannerCore(planner, env, CoreConfig(safety_margin_m=cfg.safety_margin_m))
+    tracker = ShadowTracker(TrackerConfig(dt=env.dt, position_noise_m=max(cfg.noise_sigma_m, 0.3))) \
+        if cfg.track_obstacles else None
     for n in range(1, steps + 1):
         perceived = truth.advanced(s.t)
         noise = noise_rng.normal(0.0, 1.0, (len(truth), 3)) * cfg.noise_sigma_m
         noise[:, 2] = 0.0
         if cfg.noise_sigma_m > 0:
             perceived = perceived.with_centers(perceived.center + noise)
+        if tracker is not None:
+            perceived = _tracked(tracker, perceived, cfg.mpc.horizon * env.dt)
         core.on_state(s)
         core.on_obstacles(perceived, s.t)
         t0 = time.perf_counter()
@@ -137,7 +155,7 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
         step_s[n - 1] = time.perf_counter() - t0
         fallback += result.status.fallback_active
         s = vehicle.step(result.setpoint, env.dt)
-        rec[n] = (s.t, *s.position, s.yaw, 0.0, 0.0)
+        rec[n] = (s.t, *s.position, s.yaw)
         vel.append(s.velocity)
         if np.linalg.norm(s.position[:2] - scenario.goal[:2]) <= scenario.goal_radius:
             reached = True

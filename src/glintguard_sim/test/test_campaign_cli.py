@@ -67,3 +67,9 @@ def test_sweeps_write_their_tables_and_figures(tmp_path):
     rows = list(csv.DictReader((tmp_path / "hz" / "summary.csv").read_text().splitlines()))
     assert [int(r["horizon"]) for r in rows] == [3, 6] and all(float(r["path_cost"]) > 0 for r in rows)
     assert (tmp_path / "hz" / "plots" / "horizon_sweep.png").exists()
+
+
+def test_tracked_perception_flies_safely_through_noise():
+    ep = run_episode(generate("sparse", 1), "ifds_mpc", SimConfig(noise_sigma_m=2.0, track_obstacles=True))
+    m = ep.metrics()
+    assert m["reached_goal"] and not m["collided"]
