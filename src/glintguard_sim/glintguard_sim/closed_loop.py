@@ -22,6 +22,7 @@ from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_a
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
 from glintguard_sim import metrics
 from glintguard_sim.coverage import WaterRaster, coverage
+from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import FAMILIES, Scenario
 from glintguard_sim.vehicle import PointMassVehicle
 from ifds_planner.baselines import IFDSConfig, PIDConfig, PidPlanner, ifds_only_planner
@@ -29,9 +30,11 @@ from ifds_planner.core import CoreConfig, PlannerCore
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.plan import Planner
 from ifds_planner.reference import CenterlineField
+from shadow_predictor.core import PredictorConfig, ShadowPredictorCore
 from shadow_predictor.tracking import ShadowTracker, TrackerConfig
 
 ALGORITHMS = ("pid", "ifds", "ifds_mpc")
+PREDICTOR_EVERY = 2  # control steps per shadow-predictor cycle in the physical family
 
 
 @dataclass(frozen=True)
@@ -73,18 +76,25 @@ class Episode:
     def metrics(self, water: WaterRaster | None = None) -> dict:
         camera = self.config.camera
         obs = self.scenario.obstacle_arrays()
-        gam = metrics.true_gammas(self.positions, self.times, obs)
-        collided = bool(gam.size and np.any(gam <= 1.0))
-        water = water or WaterRaster.from_river(self.scenario.river)
-        area, ratio = coverage(self.positions, self.yaws, self.times, CAMERAS[camera], water, obs)
         dt = float(self.times[1] - self.times[0]) if len(self.times) > 1 else 0.1
+        if self.scenario.world is not None:
+            cells, cell_area = CAMERAS[camera].footprint_grid(self.positions, self.yaws)
+            truth = flight_truth(self.scenario.world, self.positions, self.yaws, self.times, cells, cell_area)
+            collided, min_dist = truth["collided"], truth["min_obstacle_distance_m"]
+            area, ratio = truth["area"], truth["ratio"]
+        else:
+            gam = metrics.true_gammas(self.positions, self.times, obs)
+            collided = bool(gam.size and np.any(gam <= 1.0))
+            min_dist = metrics.min_obstacle_distance(self.positions, self.times, obs)
+            water = water or WaterRaster.from_river(self.scenario.river)
+            area, ratio = coverage(self.positions, self.yaws, self.times, CAMERAS[camera], water, obs)
         return {
             "success": bool(self.reached_goal and not collided),
             "collided": collided,
             "reached_goal": bool(self.reached_goal),
             "path_length_m": metrics.path_length(self.positions),
             "smoothness": metrics.smoothness(self.velocities, dt),
-            "min_obstacle_distance_m": metrics.min_obstacle_distance(self.positions, self.times, obs),
+            "min_obstacle_distance_m": min_dist,
             "mean_coverage_ratio": float(ratio.mean()),
             "peak_effective_coverage_m2": float(area.max()),
             "mean_effective_coverage_m2": float(area.mean()),
@@ -140,6 +150,10 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     core = PlannerCore(planner, env, CoreConfig(safety_margin_m=cfg.safety_margin_m))
     tracker = ShadowTracker(TrackerConfig(dt=env.dt, position_noise_m=max(cfg.noise_sigma_m, 0.3))) \
         if cfg.track_obstacles else None
+    predictor = None
+    if scenario.world is not None:
+        predictor = ShadowPredictorCore(scenario.world.water, config=PredictorConfig(
+            tracker=TrackerConfig(dt=PREDICTOR_EVERY * env.dt), horizon_s=cfg.mpc.horizon * env.dt))
     for n in range(1, steps + 1):
         perceived = truth.advanced(s.t)
         noise = noise_rng.normal(0.0, 1.0, (len(truth), 3)) * cfg.noise_sigma_m
@@ -148,6 +162,13 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
             perceived = perceived.with_centers(perceived.center + noise)
         if tracker is not None:
             perceived = _tracked(tracker, perceived, cfg.mpc.horizon * env.dt)
+        if predictor is not None:
+            if (n - 1) % PREDICTOR_EVERY == 0:  # the shadow predictor runs at 5 Hz on the observed mask
+                world = scenario.world
+                out = predictor.step(s.t, world.sun, observed=world.observed_mask(s.t))
+                seen = ObstacleArrays.from_obstacles(out.obstacles)
+                seen_at = s.t
+            perceived = seen.advanced(s.t - seen_at)
         core.on_state(s)
         core.on_obstacles(perceived, s.t)
         t0 = time.perf_counter()

@@ -13,6 +13,8 @@ Families (the paper's §4.2.3 plus one for DFAA):
   the centerline collides.
 * ``narrow``: shadows along both banks leave a narrow clear channel over the
   middle 40 % of the river (see glintguard_sim.narrow).
+* ``physical``: no super-ellipsoids; the truth is a raster world of tree
+  shadows and cloud shadows (see glintguard_sim.physical).
 Every obstacle is placed for the time t_ref = s/V0 at which a UAV at cruise
 speed reaches it; pairs near each other at those times keep a passable gap.
 """
@@ -28,8 +30,10 @@ from scipy.interpolate import CubicSpline
 
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M, ObstacleArrays, SuperEllipsoid
+from glintguard_sim.narrow import narrow_obstacles
+from glintguard_sim.physical import PhysicalWorld, make_world
 
-FAMILIES = ("sparse", "dense", "narrow")
+FAMILIES = ("sparse", "dense", "narrow", "physical")
 SCHEMA = "glintguard.scenario/1"
 
 
@@ -44,6 +48,7 @@ class Scenario:
     goal_radius: float
     time_limit: float
     survey_altitude: float
+    world: PhysicalWorld | None = None  # the raster truth of the ``physical`` family
 
     def obstacle_arrays(self) -> ObstacleArrays:
         return ObstacleArrays.from_obstacles(list(self.obstacles))
@@ -72,6 +77,7 @@ class Scenario:
                            "semi_axes0": o.semi_axes.tolist(), "exponents": o.exponents.tolist(),
                            "velocity": o.velocity.tolist(), "growth": o.growth.tolist()}
                           for o in self.obstacles],
+            **({"world": self.world.to_dict()} if self.world is not None else {}),
         }
 
     @classmethod
@@ -84,7 +90,8 @@ class Scenario:
         return cls(d["family"], int(d["seed"]), River(np.array(d["river"]["centerline"]),
                                                       np.array(d["river"]["half_width"])),
                    obstacles, np.array(d["start"], float), np.array(d["goal"], float),
-                   float(d["goal_radius_m"]), float(d["time_limit_s"]), float(d["survey_altitude_m"]))
+                   float(d["goal_radius_m"]), float(d["time_limit_s"]), float(d["survey_altitude_m"]),
+                   PhysicalWorld.from_dict(d["world"]) if "world" in d else None)
 
     def save(self, path: str | Path) -> None:
         Path(path).write_text(json.dumps(self.to_dict(), indent=1))
@@ -187,10 +194,11 @@ def generate(family: str, seed: int, cruise_speed: float = 10.0, altitude: float
     start = np.append(river.point_at(20.0), altitude)
     goal = np.append(river.point_at(river.length - 20.0), altitude)
     time_limit = 2.0 * river.length / cruise_speed + 20.0
+    world = None
     if family == "narrow":
-        from glintguard_sim.narrow import narrow_obstacles
-
         obstacles = narrow_obstacles(river, cruise_speed)
+    elif family == "physical":
+        obstacles, world = (), make_world(river, rng, cruise_speed)
     else:
         spec = SPECS[family]
         target = int(rng.integers(spec.count[0], spec.count[1] + 1))
@@ -203,4 +211,4 @@ def generate(family: str, seed: int, cruise_speed: float = 10.0, altitude: float
             if _compatible(obs, t_ref, placed, start, goal, goal_time, spec.gap_m):
                 placed.append((obs, t_ref))
         obstacles = tuple(o for o, _ in placed)
-    return Scenario(family, seed, river, tuple(obstacles), start, goal, 15.0, time_limit, altitude)
+    return Scenario(family, seed, river, tuple(obstacles), start, goal, 15.0, time_limit, altitude, world)

@@ -24,7 +24,7 @@ from shadow_predictor.raster import Raster
 
 @dataclass(frozen=True)
 class ExtractionConfig:
-    min_area_m2: float = 25.0  # smaller shadow specks are ignored
+    min_area_m2: float = 100.0  # smaller shadow specks (under 10 m × 10 m) are ignored
     coverage: float = 0.98  # fraction of a component's cells inside its ellipse
     max_area_ratio: float = 1.5  # ellipse area / component area above which it is split
     max_depth: int = 3
@@ -87,25 +87,37 @@ def extract_obstacles(mask: Raster, config: ExtractionConfig | None = None, firs
 def classify(mask_sources: dict[str, Raster], obstacles: list[SuperEllipsoid]) -> list[str]:
     """The source with the most shadow cells inside each obstacle's ellipse (ties: first listed)."""
     names = list(mask_sources)
-    counts = np.array([[np.sum(_inside(src, o) & np.asarray(src.data, dtype=bool)) for o in obstacles]
-                       for src in mask_sources.values()]).reshape(len(names), len(obstacles))
-    return [names[int(np.argmax(counts[:, k]))] for k in range(len(obstacles))]
+    kinds = []
+    for o in obstacles:
+        counts = []
+        for src in mask_sources.values():
+            window, inside = _inside(src, o)
+            counts.append(int(np.sum(inside & np.asarray(src.data[window], dtype=bool))))
+        kinds.append(names[int(np.argmax(counts))])
+    return kinds
 
 
-def _inside(grid: Raster, o: SuperEllipsoid) -> np.ndarray:
+def _inside(grid: Raster, o: SuperEllipsoid) -> tuple[tuple[slice, slice], np.ndarray]:
+    """The grid window around an obstacle and which of its cell centres lie inside it."""
+    r = float(np.hypot(o.semi_axes[0], o.semi_axes[1]))
+    ny, nx = grid.shape
+    j0, i0 = np.floor((o.center[:2] - r - np.asarray(grid.origin)) / grid.cell).astype(int)
+    j1, i1 = np.ceil((o.center[:2] + r - np.asarray(grid.origin)) / grid.cell).astype(int)
+    window = (slice(min(max(i0, 0), ny), min(max(i1, 0), ny)), slice(min(max(j0, 0), nx), min(max(j1, 0), nx)))
     xs, ys = grid.centres()
-    gx, gy = np.meshgrid(xs, ys)
+    gx, gy = np.meshgrid(xs[window[1]], ys[window[0]])
     c, s = np.cos(o.yaw), np.sin(o.yaw)
     dx, dy = gx - o.center[0], gy - o.center[1]
     u, v = (c * dx + s * dy) / o.semi_axes[0], (-s * dx + c * dy) / o.semi_axes[1]
-    return np.abs(u) ** (2 * o.exponents[0]) + np.abs(v) ** (2 * o.exponents[1]) <= 1.0
+    return window, np.abs(u) ** (2 * o.exponents[0]) + np.abs(v) ** (2 * o.exponents[1]) <= 1.0
 
 
 def coverage_and_area(mask: Raster, obstacles: list[SuperEllipsoid]) -> tuple[float, float]:
     """(fraction of shadow cells inside the union of the ellipses, union area / shadow area)."""
     inside = np.zeros(mask.shape, dtype=bool)
     for o in obstacles:
-        inside |= _inside(mask, o)
+        window, cells = _inside(mask, o)
+        inside[window] |= cells
     shadow = np.asarray(mask.data, dtype=bool)
     if not shadow.any():
         return 1.0, 0.0

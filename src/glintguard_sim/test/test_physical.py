@@ -1,0 +1,37 @@
+"""The physical family: a raster truth of tree and cloud shadows, seen only through the predictor."""
+
+import numpy as np
+import pytest
+
+from glintguard_sim.closed_loop import run_episode
+from glintguard_sim.scenario import Scenario, generate
+
+
+@pytest.fixture(scope="module")
+def scenario() -> Scenario:
+    return generate("physical", 0)
+
+
+def test_world_is_physical_and_round_trips(scenario, tmp_path):
+    w = scenario.world
+    assert not scenario.obstacles and w is not None and not w.sun.below_horizon
+    assert w.terrain.any() and not (w.terrain & ~w.water.data).any()  # tree shadows, on water only
+    scenario.save(tmp_path / "p.json")
+    again = Scenario.load(tmp_path / "p.json").world
+    np.testing.assert_array_equal(again.observed_mask(12.0).data, w.observed_mask(12.0).data)
+
+
+def test_cloud_shadows_drift_with_the_wind(scenario):
+    w = scenario.world
+    cloud = w.clouds[0]
+    c0, c1 = cloud.shadow_outline(w.sun, 0.0).mean(axis=0), cloud.shadow_outline(w.sun, 10.0).mean(axis=0)
+    np.testing.assert_allclose(c1 - c0, 10.0 * cloud.velocity)
+    inside = c1[None]
+    if w.on_water(inside)[0]:
+        assert w.in_shadow(inside, 10.0)[0] and w.distance_to_shadow(c1, 10.0) == 0.0
+
+
+def test_ifds_mpc_avoids_the_true_shadows_it_never_sees(scenario):
+    m = run_episode(scenario, "ifds_mpc").metrics()
+    assert m["reached_goal"] and not m["collided"]
+    assert m["min_obstacle_distance_m"] > 0.0
