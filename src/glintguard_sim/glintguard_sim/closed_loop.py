@@ -77,17 +77,15 @@ class Episode:
         camera = self.config.camera
         obs = self.scenario.obstacle_arrays()
         dt = float(self.times[1] - self.times[0]) if len(self.times) > 1 else 0.1
-        if self.scenario.world is not None:
-            cells, cell_area = CAMERAS[camera].footprint_grid(self.positions, self.yaws)
-            truth = flight_truth(self.scenario.world, self.positions, self.yaws, self.times, cells, cell_area)
-            collided, min_dist = truth["collided"], truth["min_obstacle_distance_m"]
-            area, ratio = truth["area"], truth["ratio"]
+        world = self.scenario.world
+        if world is not None:
+            collided, min_dist = flight_truth(world, self.positions, self.times)
         else:
             gam = metrics.true_gammas(self.positions, self.times, obs)
             collided = bool(gam.size and np.any(gam <= 1.0))
             min_dist = metrics.min_obstacle_distance(self.positions, self.times, obs)
-            water = water or WaterRaster.from_river(self.scenario.river)
-            area, ratio = coverage(self.positions, self.yaws, self.times, CAMERAS[camera], water, obs)
+        water = water or WaterRaster.from_river(self.scenario.river)
+        area, ratio = coverage(self.positions, self.yaws, self.times, CAMERAS[camera], water, obs, world)
         return {
             "success": bool(self.reached_goal and not collided),
             "collided": collided,

@@ -15,6 +15,7 @@ import numpy as np
 from glintguard_common.camera import Camera
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import ObstacleArrays, to_body
+from glintguard_sim.physical import PhysicalWorld
 
 
 @dataclass(frozen=True)
@@ -57,10 +58,15 @@ def shadow_mask(xy: np.ndarray, times: np.ndarray, obs: ObstacleArrays) -> np.nd
 
 
 def coverage(positions: np.ndarray, yaws: np.ndarray, times: np.ndarray, camera: Camera,
-             water: WaterRaster, obs: ObstacleArrays) -> tuple[np.ndarray, np.ndarray]:
-    """Effective area [m²] and ratio to the footprint area, per step."""
+             water: WaterRaster, obs: ObstacleArrays, world: PhysicalWorld | None = None
+             ) -> tuple[np.ndarray, np.ndarray]:
+    """Effective area [m²] and ratio to the footprint area, per step; against the raster
+    truth of a ``physical`` world when one is given."""
     cells, cell_area = camera.footprint_grid(positions, yaws)
-    valid = water.lookup(cells) & ~shadow_mask(cells, times, obs)
+    if world is not None:
+        valid = np.array([world.on_water(c) & ~world.in_shadow(c, t) for c, t in zip(cells, times, strict=True)])
+    else:
+        valid = water.lookup(cells) & ~shadow_mask(cells, times, obs)
     n = cells.shape[1]
     ratio = valid.sum(axis=1) / n
     return ratio * cell_area * n, ratio

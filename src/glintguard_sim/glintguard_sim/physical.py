@@ -142,16 +142,9 @@ def make_world(river: River, rng: np.random.Generator, cruise_speed: float) -> P
     return PhysicalWorld(water, dsm, sun, tuple(clouds))
 
 
-def flight_truth(world: PhysicalWorld, positions: np.ndarray, yaws: np.ndarray, times: np.ndarray,
-                 cells: np.ndarray, cell_area: np.ndarray) -> dict:
-    """Collision, distance and coverage of a flight against the raster truth (docs/metrics.md).
-
-    A UAV is "in" a shadow obstacle when the water below it is shadowed (the shadow
-    columns span the flight band); ``cells`` (T, n, 2) are its footprint cells.
-    """
-    below = np.array([world.in_shadow(p[None, :2], t)[0] for p, t in zip(positions, times, strict=True)])
+def flight_truth(world: PhysicalWorld, positions: np.ndarray, times: np.ndarray) -> tuple[bool, float]:
+    """(collided, min distance) of a flight against the raster truth (docs/metrics.md): a UAV is
+    "in" a shadow obstacle when the water below it is shadowed (the columns span the flight band)."""
+    below = any(world.in_shadow(p[None, :2], t)[0] for p, t in zip(positions, times, strict=True))
     dist = min(world.distance_to_shadow(p[:2], t) for p, t in zip(positions, times, strict=True))
-    valid = np.array([world.on_water(c) & ~world.in_shadow(c, t) for c, t in zip(cells, times, strict=True)])
-    ratio = valid.mean(axis=1)
-    return {"collided": bool(below.any()), "min_obstacle_distance_m": float(dist),
-            "area": ratio * cell_area * cells.shape[1], "ratio": ratio}
+    return bool(below), float(dist)

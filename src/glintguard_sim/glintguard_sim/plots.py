@@ -45,6 +45,14 @@ def top_view(scenario: Scenario, trajectories: dict[str, np.ndarray], path: Path
         for k in range(len(scenario.obstacles)):
             ax.plot(*_outline(scenario, k, t).T, color="0.25", ls=ls, lw=0.8, alpha=alpha,
                     label=f"shadows at t = {t:.0f} s" if k == 0 else None)
+    if scenario.world is not None:  # the raster truth at mid-flight
+        w = scenario.world
+        ny, nx = w.water.shape
+        extent = (w.water.origin[0], w.water.origin[0] + nx * w.water.cell,
+                  w.water.origin[1], w.water.origin[1] + ny * w.water.cell)
+        ax.imshow(np.ma.masked_where(~w.observed_mask(t_end / 2).data, w.water.data), origin="lower",
+                  extent=extent, cmap="Greys", vmin=0, vmax=1.5, alpha=0.8)
+        ax.plot([], [], "s", color="0.5", label=f"shadow on water at t = {t_end / 2:.0f} s")
     for alg, tr in trajectories.items():
         ax.plot(tr[:, 1], tr[:, 2], color=COLORS.get(alg), lw=1.6, label=LABELS.get(alg, alg))
     ax.plot(*scenario.start[:2], "go", label="start")
@@ -93,7 +101,7 @@ def coverage_plot(scenario: Scenario, trajectories: dict[str, np.ndarray], camer
     obs = scenario.obstacle_arrays()
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
     for alg, tr in trajectories.items():
-        area, ratio = coverage(tr[:, 1:4], tr[:, 7], tr[:, 0], CAMERAS[camera], water, obs)
+        area, ratio = coverage(tr[:, 1:4], tr[:, 7], tr[:, 0], CAMERAS[camera], water, obs, scenario.world)
         a1.plot(tr[:, 0], area, color=COLORS.get(alg), label=f"{LABELS.get(alg, alg)} (peak {area.max():.0f} m²)")
         a2.plot(tr[:, 0], ratio, color=COLORS.get(alg), label=f"{LABELS.get(alg, alg)} (mean {ratio.mean():.3f})")
     a1.set_ylabel("effective coverage [m²]")
