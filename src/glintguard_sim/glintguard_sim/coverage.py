@@ -61,10 +61,11 @@ def coverage(positions: np.ndarray, yaws: np.ndarray, times: np.ndarray, camera:
              water: WaterRaster, obs: ObstacleArrays, world: PhysicalWorld | None = None
              ) -> tuple[np.ndarray, np.ndarray]:
     """Effective area [m²] and ratio to the footprint area, per step; against the raster
-    truth of a ``physical`` world when one is given."""
+    truth of a ``physical`` world (shadow and glint) when one is given."""
     cells, cell_area = camera.footprint_grid(positions, yaws)
-    if world is not None:
-        valid = np.array([world.on_water(c) & ~world.in_shadow(c, t) for c, t in zip(cells, times, strict=True)])
+    if world is not None:  # raster truth; high-glint pixels are not valid data either
+        valid = np.array([world.on_water(c) & ~world.in_shadow(c, t) & ~world.glinted(c, p)
+                          for c, t, p in zip(cells, times, positions, strict=True)])
     else:
         valid = water.lookup(cells) & ~shadow_mask(cells, times, obs)
     n = cells.shape[1]

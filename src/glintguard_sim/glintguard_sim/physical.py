@@ -2,7 +2,9 @@
 
 The truth is a raster world, not super-ellipsoids: a point is in shadow when
 its 2 m cell is shadowed by the DSM (cast for the scenario's sun) or when it
-lies inside a cloud's shadow polygon at that time; only water counts. The
+lies inside a cloud's shadow polygon at that time; only water counts. Image
+quality also loses the high-glint pixels (Cox–Munk, SeaDAS 0.005, wind from
+the clouds' drift). The
 planners see only what the shadow predictor makes of the observed shadow
 mask (ellipses, EKF tracks), never this truth.
 
@@ -24,6 +26,7 @@ from scipy.ndimage import gaussian_filter
 from scipy.spatial import cKDTree
 
 from glintguard_common.river import River
+from shadow_predictor.glint import GLINT_HIGH, glint_radiance
 from shadow_predictor.raster import Raster
 from shadow_predictor.shadows import Cloud, cast_shadows, water_mask
 from shadow_predictor.sun import SunPosition, sun_position
@@ -38,6 +41,12 @@ class PhysicalWorld:
     dsm: Raster  # heights above the water [m]
     sun: SunPosition
     clouds: tuple[Cloud, ...]
+    wind_speed: float = 3.0  # at 10 m, for the glint model [m/s]
+    wind_toward_deg: float = 0.0
+
+    def glinted(self, xy: np.ndarray, camera_position: np.ndarray) -> np.ndarray:
+        """True where the water seen from ``camera_position`` is high glint (SeaDAS 0.005)."""
+        return glint_radiance(xy, camera_position, self.sun, self.wind_speed, self.wind_toward_deg) > GLINT_HIGH
 
     @cached_property
     def terrain(self) -> np.ndarray:
@@ -98,6 +107,7 @@ class PhysicalWorld:
                 "sun": {"azimuth_deg": self.sun.azimuth_deg, "elevation_deg": self.sun.elevation_deg},
                 "clouds": [{"outline0": c.outline.tolist(), "base_height_m": c.base_height_m,
                             "velocity": c.velocity.tolist()} for c in self.clouds],
+                "wind": {"speed_mps": self.wind_speed, "toward_deg": self.wind_toward_deg},
                 "shadow_model": "terrain: DSM ray-marched toward the sun (shadow_predictor.shadows.cast_shadows); "
                                 "cloud: outline0 + velocity*t - base_height*tan(zenith) toward the sun; "
                                 "only water cells count"}
@@ -108,7 +118,7 @@ class PhysicalWorld:
         return cls(Raster(np.array(d["water"], dtype=bool), origin, cell), Raster(np.array(d["dsm_m"]), origin, cell),
                    SunPosition(d["sun"]["azimuth_deg"], d["sun"]["elevation_deg"]),
                    tuple(Cloud(np.array(c["outline0"]), c["base_height_m"], np.array(c["velocity"]))
-                         for c in d["clouds"]))
+                         for c in d["clouds"]), d["wind"]["speed_mps"], d["wind"]["toward_deg"])
 
 
 def make_world(river: River, rng: np.random.Generator, cruise_speed: float) -> PhysicalWorld:
@@ -139,7 +149,9 @@ def make_world(river: River, rng: np.random.Generator, cruise_speed: float) -> P
         shadow_centre = river.point_at(s) + rng.normal(0.0, 0.3) * river.half_width_at(s)
         offset = Cloud(blob, h, wind).shadow_outline(sun) - blob  # where a cloud at the origin lands, t = 0
         clouds.append(Cloud(blob + shadow_centre - offset[0] - wind * t_ref, h, wind))
-    return PhysicalWorld(water, dsm, sun, tuple(clouds))
+    # the surface wind roughens the water for the glint model (toward = the clouds' drift, clockwise from north)
+    toward = float(np.degrees(np.arctan2(wind[0], wind[1])) % 360.0)
+    return PhysicalWorld(water, dsm, sun, tuple(clouds), float(np.linalg.norm(wind)), toward)
 
 
 def flight_truth(world: PhysicalWorld, positions: np.ndarray, times: np.ndarray) -> tuple[bool, float]:

@@ -35,3 +35,21 @@ def test_ifds_mpc_avoids_the_true_shadows_it_never_sees(scenario):
     m = run_episode(scenario, "ifds_mpc").metrics()
     assert m["reached_goal"] and not m["collided"]
     assert m["min_obstacle_distance_m"] > 0.0
+
+
+def test_glint_is_not_valid_data(scenario):
+    from glintguard_common.camera import PAPER_CAMERA
+    from glintguard_sim.coverage import WaterRaster, coverage
+    from shadow_predictor.sun import SunPosition
+
+    w = scenario.world
+    # a high sun over calm water: the specular point, 100 m · tan 15° = 27 m toward the sun, is in the frame
+    calm = type(w)(w.water, w.dsm, SunPosition(w.sun.azimuth_deg, 75.0), (), wind_speed=0.5)
+    spot = scenario.river.point_at(scenario.river.length / 2)
+    pos, yaw, t = np.array([[*spot, 100.0]]), np.zeros(1), np.zeros(1)
+    cells, area = PAPER_CAMERA.footprint_grid(pos, yaw)
+    assert calm.glinted(cells[0], pos[0]).any()
+    with_glint = coverage(pos, yaw, t, PAPER_CAMERA, WaterRaster.from_river(scenario.river),
+                          scenario.obstacle_arrays(), calm)[0][0]
+    without = float(np.sum(calm.on_water(cells[0]) & ~calm.in_shadow(cells[0], 0.0)) * area[0])
+    assert with_glint < without
