@@ -12,7 +12,7 @@ import numpy as np
 
 from glintguard_common.state import heading_and_path_angle
 from glintguard_common.superellipsoid import ObstacleArrays, distance_to_surface, gamma, to_body
-from ifds_planner.critics import SmoothnessCritic, TrackingCritic
+from ifds_planner.critics import ObstacleCritic, SmoothnessCritic, TrackingCritic
 
 
 def path_length(positions: np.ndarray) -> float:
@@ -74,7 +74,6 @@ def path_cost(positions: np.ndarray, velocities: np.ndarray, times: np.ndarray, 
                               float(times[1] - times[0])).score_arrays(psi[None], theta[None])[0]
     g = true_gammas(positions[1:], times[1:], obs)
     phi_max = 10.0 / (config.gamma_safe - 1.0)
-    shell = (g > 1.0) & (g <= config.gamma_safe)
-    phi = np.where(shell, 1.0 / np.maximum(g - 1.0, 1e-9) - 1.0 / (config.gamma_safe - 1.0), 0.0)
+    phi = ObstacleCritic(config.gamma_safe).shell_penalty(g)
     avoidance = float(np.sum(np.minimum(phi, phi_max)) + phi_max * np.sum(g <= 1.0))
     return float(config.w_tracking * tracking + config.w_obstacle * avoidance + config.w_smooth * smooth)

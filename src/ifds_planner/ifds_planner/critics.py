@@ -57,13 +57,16 @@ class ObstacleCritic:
 
     gamma_safe: float = 1.2
 
+    def shell_penalty(self, g: np.ndarray) -> np.ndarray:
+        """φ(Γ) elementwise for Γ > 1 (0 for Γ ≤ 1: the constraint handles those)."""
+        shell = (g > 1.0) & (g <= self.gamma_safe)
+        return np.where(shell, 1.0 / np.maximum(g - 1.0, 1e-9) - 1.0 / (self.gamma_safe - 1.0), 0.0)
+
     def score(self, r: Rollout) -> np.ndarray:
         g = r.gammas
         if g.shape[-1] == 0:
             return np.zeros(g.shape[0])
-        shell = (g > 1.0) & (g <= self.gamma_safe)
-        phi = np.where(shell, 1.0 / np.maximum(g - 1.0, 1e-9) - 1.0 / (self.gamma_safe - 1.0), 0.0)
-        cost = phi.sum(axis=(1, 2))
+        cost = self.shell_penalty(g).sum(axis=(1, 2))
         floor = np.minimum(r.gamma_now, 1.0)
         bad = np.any(np.where(floor < 1.0, g < floor, g <= 1.0), axis=(1, 2))
         return np.where(bad, np.inf, cost)
