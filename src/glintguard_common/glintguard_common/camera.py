@@ -1,7 +1,9 @@
-"""Nadir frame-camera geometry: footprint on the water plane and ground sampling distance.
+"""Frame-camera geometry: footprint on the water plane and ground sampling distance.
 
-GSD = pixel pitch · h / f; footprint = (sensor width · h / f) × (sensor height · h / f),
-its long side across the flight direction.
+Nadir: GSD = pixel pitch · h / f; footprint = (sensor width · h / f) ×
+(sensor height · h / f), its long side across the flight direction. A camera
+tilted forward by t sees a trapezoid whose near and far edges lie
+h·tan(t ∓ FoV_v/2) ahead (``footprint_polygon``).
 """
 
 from __future__ import annotations
@@ -25,6 +27,15 @@ class Camera:
         if not all(np.isfinite(v) and v > 0 for v in vals):
             raise ValueError(f"camera {self.name}: every dimension must be positive and finite")
 
+    @classmethod
+    def from_fov(cls, name: str, width_px: int, height_px: int, hfov_rad: float, vfov_rad: float,
+                 focal_length_mm: float) -> Camera:
+        """From full fields of view and focal length (the sensor size follows)."""
+        if not (0 < hfov_rad < np.pi and 0 < vfov_rad < np.pi):
+            raise ValueError(f"camera {name}: fields of view must lie in (0, π), got {hfov_rad}, {vfov_rad}")
+        return cls(name, width_px, height_px, 2 * focal_length_mm * np.tan(hfov_rad / 2),
+                   2 * focal_length_mm * np.tan(vfov_rad / 2), focal_length_mm)
+
     @property
     def pixel_pitch_mm(self) -> float:
         return self.sensor_width_mm / self.width_px
@@ -42,6 +53,27 @@ class Camera:
         """(across-track swath, along-track length) at altitude h above the water."""
         h = np.asarray(altitude_m, dtype=float)
         return self.sensor_width_mm * h / self.focal_length_mm, self.sensor_height_mm * h / self.focal_length_mm
+
+    def footprint_polygon(self, position: np.ndarray, yaw: float, tilt_rad: float = 0.0) -> np.ndarray:
+        """Image corners (4, 2) on the water plane z = 0, counter-clockwise from rear-right.
+
+        ``position`` (3,) with z the height above the water, ``yaw`` the heading,
+        ``tilt_rad`` the optical axis pitched forward from nadir. A corner ray
+        that does not reach the water (at or above the horizon) is an error.
+        """
+        h = float(position[2])
+        if not (np.isfinite(h) and h > 0):
+            raise ValueError(f"footprint needs a positive finite height above the water, got {h}")
+        f = self.focal_length_mm
+        u = np.array([-1.0, -1.0, 1.0, 1.0]) * self.sensor_width_mm / (2 * f)  # left (+) / right (−)
+        v = np.array([-1.0, 1.0, 1.0, -1.0]) * self.sensor_height_mm / (2 * f)  # forward (+) / back (−)
+        c, s = np.cos(tilt_rad), np.sin(tilt_rad)
+        down = c - v * s  # −z of the tilted ray (0, 0, −1) + (v, u, 0)
+        if np.any(down <= 1e-9):
+            raise ValueError(f"tilt {tilt_rad:.3f} rad puts part of the image above the horizon")
+        fwd_d, left_d = h * (v * c + s) / down, h * u / down
+        heading, left = np.array([np.cos(yaw), np.sin(yaw)]), np.array([-np.sin(yaw), np.cos(yaw)])
+        return np.asarray(position[:2], dtype=float) + fwd_d[:, None] * heading + left_d[:, None] * left
 
     def footprint_grid(self, position: np.ndarray, yaw: np.ndarray, n_across: int = 32,
                        n_along: int = 24) -> tuple[np.ndarray, np.ndarray]:

@@ -99,6 +99,36 @@ class Setpoint:
             raise ValueError("setpoint time, yaw and yaw_rate must be finite")
 
 
+@dataclass(frozen=True)
+class AltitudeCommand:
+    """DFAA's output (paper eq. 3-10, 3-23): the altitude the planner steers to.
+
+    ``vertical_speed`` is the vertical guidance term δu_z = −k_h·h·(h² − H²)
+    (eq. 3-23) saturated at ±``max_rate``: a Lyapunov-decreasing law for
+    V = (h² − H²)² (eq. 3-30), so h converges monotonically to H.
+    """
+
+    t: float
+    target_altitude: float  # H [m]
+    active: bool  # W_eff < τ: DFAA is holding a lower target
+    effective_width_m: float = math.nan  # W_eff ahead (NaN: undefined, e.g. off the river)
+    gsd_m: float = math.nan  # expected ground sampling distance at H
+    k_h: float = 2e-4  # [1/(m²·s)]
+    max_rate: float = 3.0  # |δu_z| limit [m/s]
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.t) and math.isfinite(self.target_altitude) and self.target_altitude > 0):
+            raise ValueError(f"altitude command needs a finite time and a positive target, got {self}")
+        if not (self.k_h > 0 and self.max_rate > 0):
+            raise ValueError("k_h and max_rate must be positive")
+
+    def vertical_speed(self, h: np.ndarray | float) -> np.ndarray:
+        """δu_z at altitude(s) h (eq. 3-23 with the paper's proportionality −k_h)."""
+        h = np.asarray(h, dtype=float)
+        big_h = self.target_altitude
+        return np.clip(-self.k_h * h * (h * h - big_h * big_h), -self.max_rate, self.max_rate)
+
+
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
     """Wrap to (−π, π]."""
     return np.pi - np.mod(np.pi - np.asarray(angle), 2.0 * np.pi)

@@ -167,6 +167,20 @@ def gamma_and_grad(points: np.ndarray, obs: ObstacleArrays, t: float = 0.0,
     return g3[..., 0] + g3[..., 1] + g3[..., 2], grad
 
 
+def section_value(points_xy: np.ndarray, center: np.ndarray, axes: np.ndarray, exponents: np.ndarray,
+                  yaw: np.ndarray | float) -> np.ndarray:
+    """|x'/a|^{2p} + |y'/b|^{2q} of (..., 2) points: ≤ 1 inside an obstacle's horizontal
+    section, the shadow it stands for on the water. ``center``, ``axes``, ``exponents``
+    (..., 3) and ``yaw`` (...) broadcast against the points' leading shape."""
+    xy = np.asarray(points_xy, dtype=float)
+    dx, dy = xy[..., 0] - center[..., 0], xy[..., 1] - center[..., 1]
+    c, s = np.cos(yaw), np.sin(yaw)
+    u = np.maximum(np.abs((c * dx + s * dy) / axes[..., 0]), _TINY)
+    w = np.maximum(np.abs((c * dy - s * dx) / axes[..., 1]), _TINY)
+    # powers as exp(k·log): an array exponent in ** is several times slower
+    return np.exp(2.0 * exponents[..., 0] * np.log(u)) + np.exp(2.0 * exponents[..., 1] * np.log(w))
+
+
 def fibonacci_sphere(n: int) -> np.ndarray:
     """n nearly uniform unit vectors (golden-angle spiral)."""
     i = np.arange(n) + 0.5

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from glintguard_common.camera import PAPER_CAMERA, SEQUOIA
+from glintguard_common.camera import PAPER_CAMERA, SEQUOIA, Camera
 from glintguard_common.params import from_params, load_node_params, to_params
 from glintguard_common.river import River
 from glintguard_common.state import FlightEnvelope, Setpoint, UAVState, wrap_angle
@@ -64,6 +64,35 @@ def test_camera_presets_against_hand_calculation():
     assert area[0] * cells.shape[1] == pytest.approx(120.0 * 90.0)
     # heading east: the long side runs north-south
     assert np.ptp(cells[0, :, 1]) > np.ptp(cells[0, :, 0])
+
+
+def test_footprint_polygon_nadir_and_tilted_against_hand_calculation():
+    pos = np.array([10.0, 20.0, 100.0])
+    nadir = PAPER_CAMERA.footprint_polygon(pos, np.pi / 2)  # heading north: the long side runs east-west
+    np.testing.assert_allclose(np.ptp(nadir, axis=0), [120.0, 90.0], atol=1e-9)
+    np.testing.assert_allclose(nadir.mean(axis=0), pos[:2], atol=1e-9)
+    tilt = 0.3
+    poly = PAPER_CAMERA.footprint_polygon(np.array([0.0, 0.0, 100.0]), 0.0, tilt)
+    half_v = np.arctan(3.6 / 8.0)  # half the vertical FoV: atan(sensor height / 2f)
+    assert poly[:, 0].max() == pytest.approx(100.0 * np.tan(tilt + half_v))
+    assert poly[:, 0].min() == pytest.approx(100.0 * np.tan(tilt - half_v))
+    # the far edge is wider than the near one: slant range / cos of the ray's elevation
+    far = poly[poly[:, 0] > 50.0, 1]
+    assert np.ptp(far) == pytest.approx(2 * 100.0 * 0.6 / (np.cos(tilt) - 0.45 * np.sin(tilt)))
+    with pytest.raises(ValueError, match="horizon"):
+        PAPER_CAMERA.footprint_polygon(np.array([0.0, 0.0, 100.0]), 0.0, 1.3)
+    with pytest.raises(ValueError, match="height"):
+        PAPER_CAMERA.footprint_polygon(np.array([0.0, 0.0, np.nan]), 0.0)
+
+
+def test_camera_from_field_of_view_and_bad_geometry():
+    cam = Camera.from_fov("fov", 1280, 960, 2 * np.arctan(0.6), 2 * np.arctan(0.45), 4.0)
+    assert cam.gsd_m(100.0) == pytest.approx(SEQUOIA.gsd_m(100.0))
+    np.testing.assert_allclose(cam.fov_rad, SEQUOIA.fov_rad)
+    with pytest.raises(ValueError):
+        Camera.from_fov("zero", 1280, 960, 0.0, 0.5, 4.0)
+    with pytest.raises(ValueError):
+        Camera("bad", 1280, 960, 0.0, 3.6, 4.0)
 
 
 def test_river_projection_on_straight_and_bent_river():

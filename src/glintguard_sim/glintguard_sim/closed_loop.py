@@ -8,6 +8,11 @@ velocity and growth; with ``track_obstacles`` the noisy detections (shape
 only) go through the shadow predictor's EKF tracker, and the planner gets the
 tracks: estimated motion, ids and extents inflated for the horizon. Scoring
 always uses the truth.
+
+With ``dfaa`` (the default) the IFDS+MPC flight also runs the DFAA core at
+every step on the perceived obstacles (no safety margin: W_eff is about what
+the camera sees): its altitude command is the planner's vertical guidance
+term. The baselines fly at the survey altitude, as in the paper.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dfaa_altitude.core import DfaaCore, DfaaCoreConfig
 from glintguard_common.camera import CAMERAS
 from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
@@ -47,6 +53,9 @@ class SimConfig:
     noise_sigma_m: float = 0.0
     camera: str = "paper"
     track_obstacles: bool = False
+    dfaa: bool = True  # DFAA altitude guidance for ifds_mpc (off: the ablation's fixed altitude)
+    dfaa_config: DfaaCoreConfig = field(default_factory=DfaaCoreConfig)
+    frame_interval_s: float = 1.0  # camera trigger period for the effective-data rate
 
     def __post_init__(self) -> None:
         if self.safety_margin_m < 0 or self.noise_sigma_m < 0:
@@ -67,6 +76,7 @@ class Episode:
     fallback_steps: int
     reached_goal: bool
     config: SimConfig
+    altitude_commands: np.ndarray  # (steps, 3): target H, active, W_eff (NaN without DFAA)
 
     def trajectory_rows(self) -> np.ndarray:
         """t, x, y, z, vx, vy, vz, yaw, pitch per control step."""
@@ -85,7 +95,9 @@ class Episode:
             collided = bool(gam.size and np.any(gam <= 1.0))
             min_dist = metrics.min_obstacle_distance(self.positions, self.times, obs)
         water = water or WaterRaster.from_river(self.scenario.river)
-        area, ratio = coverage(self.positions, self.yaws, self.times, CAMERAS[camera], water, obs, world)
+        cam = CAMERAS[camera]
+        area, ratio = coverage(self.positions, self.yaws, self.times, cam, water, obs, world)
+        gsd_cm = cam.gsd_m(self.positions[:, 2]) * 100.0
         return {
             "success": bool(self.reached_goal and not collided),
             "collided": collided,
@@ -101,9 +113,21 @@ class Episode:
                                            CenterlineField(self.scenario.river, altitude=self.scenario.survey_altitude),
                                            self.config.mpc),
             "fallback_steps": self.fallback_steps,
+            "min_altitude_m": float(self.positions[:, 2].min()),
+            "min_gsd_cm": float(gsd_cm.min()),
+            "mean_gsd_cm": float(gsd_cm.mean()),
+            "effective_data_mpx_s": effective_data_rate(ratio, cam.width_px * cam.height_px,
+                                                        self.config.frame_interval_s),
+            "dfaa_active_s": float(np.nansum(self.altitude_commands[:, 1]) * dt),
             "mean_step_ms": float(self.step_s.mean() * 1e3),
             "p95_step_ms": float(np.percentile(self.step_s, 95) * 1e3),
         }
+
+
+def effective_data_rate(valid_ratio: np.ndarray, pixels: int, frame_interval_s: float) -> float:
+    """Valid water pixels (not shadow, not glint, on the river) acquired per second [Mpx/s]:
+    a frame every ``frame_interval_s``, each worth its valid fraction of the sensor (docs/metrics.md)."""
+    return float(np.mean(valid_ratio)) * pixels / frame_interval_s / 1e6
 
 
 def make_planner(algorithm: str, scenario: Scenario, cfg: SimConfig) -> Planner:
@@ -141,6 +165,9 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     step_s = np.empty(steps)
     fallback = 0
     reached = False
+    commands = np.full((steps, 3), np.nan)
+    dfaa = DfaaCore(scenario.river, CAMERAS[cfg.camera], cfg.dfaa_config) \
+        if cfg.dfaa and algorithm == "ifds_mpc" else None
     s = vehicle.state
     rec[0] = (s.t, *s.position, s.yaw)
     vel = [s.velocity]
@@ -170,9 +197,17 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
         core.on_state(s)
         core.on_obstacles(perceived, s.t)
         t0 = time.perf_counter()
+        if dfaa is not None:
+            dfaa.on_state(s)
+            dfaa.on_obstacles(perceived, s.t)
+            command = dfaa.tick(s.t)
+            core.on_altitude(command)
+            commands[n - 1] = (command.target_altitude, command.active, command.effective_width_m)
         result = core.tick(s.t)
         step_s[n - 1] = time.perf_counter() - t0
         fallback += result.status.fallback_active
+        if dfaa is not None:
+            dfaa.on_planner_status(result.status.feasible, result.status.fallback_active)
         s = vehicle.step(result.setpoint, env.dt)
         rec[n] = (s.t, *s.position, s.yaw)
         vel.append(s.velocity)
@@ -181,4 +216,4 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
             break
     rec = rec[: n + 1]
     return Episode(scenario, algorithm, rec[:, 0], rec[:, 1:4], np.array(vel), rec[:, 4], step_s[:n],
-                   fallback, reached, cfg)
+                   fallback, reached, cfg, commands[:n])

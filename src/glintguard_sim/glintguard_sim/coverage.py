@@ -14,7 +14,7 @@ import numpy as np
 
 from glintguard_common.camera import Camera
 from glintguard_common.river import River
-from glintguard_common.superellipsoid import ObstacleArrays, to_body
+from glintguard_common.superellipsoid import ObstacleArrays, section_value
 from glintguard_sim.physical import PhysicalWorld
 
 
@@ -48,12 +48,8 @@ def shadow_mask(xy: np.ndarray, times: np.ndarray, obs: ObstacleArrays) -> np.nd
     if len(obs) == 0:
         return out
     centers, axes = obs.at(times)  # (T, K, 3)
-    pts = np.concatenate((xy, np.zeros(xy.shape[:2] + (1,))), axis=-1)  # (T, n, 3)
-    for k in range(len(obs)):
-        q = to_body(pts, centers[:, None, k:k + 1], obs.yaw[k:k + 1])[..., 0, :]  # (T, n, 3)
-        g = (np.abs(q[..., 0] / axes[:, None, k, 0]) ** (2 * obs.exponents[k, 0])
-             + np.abs(q[..., 1] / axes[:, None, k, 1]) ** (2 * obs.exponents[k, 1]))
-        out |= g <= 1.0
+    for k in range(len(obs)):  # one obstacle at a time bounds the memory to (T, n)
+        out |= section_value(xy, centers[:, None, k], axes[:, None, k], obs.exponents[k], obs.yaw[k]) <= 1.0
     return out
 
 

@@ -1,5 +1,7 @@
 """The ``narrow`` family: bank shadows leave a narrow clear channel (DFAA's test, paper §4.3).
 
+The river is 1 km long (the others 540 m), so that a UAV has room to descend
+before the channel and to climb back after it at the envelope's climb angle.
 Over the middle 40 % of the river, pairs of boxy shadow columns (p = q = 2)
 stand on both banks, aligned with the flow, leaving a clear channel of
 ``channel_m`` metres over the centerline; they barely drift.
@@ -11,6 +13,8 @@ import numpy as np
 
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import SuperEllipsoid
+
+NARROW_RIVER_M = 1000.0
 
 
 def narrow_obstacles(river: River, cruise_speed: float, channel_m: float = 24.0,

@@ -30,7 +30,7 @@ from scipy.interpolate import CubicSpline
 
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M, ObstacleArrays, SuperEllipsoid
-from glintguard_sim.narrow import narrow_obstacles
+from glintguard_sim.narrow import NARROW_RIVER_M, narrow_obstacles
 from glintguard_sim.physical import PhysicalWorld, make_world
 
 FAMILIES = ("sparse", "dense", "narrow", "physical")
@@ -190,7 +190,7 @@ def generate(family: str, seed: int, cruise_speed: float = 10.0, altitude: float
     if seed < 0:
         raise ValueError("seed must be >= 0")
     rng = np.random.default_rng([FAMILIES.index(family), seed])
-    river = make_river(rng)
+    river = make_river(rng, length=NARROW_RIVER_M if family == "narrow" else 540.0)
     start = np.append(river.point_at(20.0), altitude)
     goal = np.append(river.point_at(river.length - 20.0), altitude)
     time_limit = 2.0 * river.length / cruise_speed + 20.0

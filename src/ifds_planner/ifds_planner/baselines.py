@@ -25,7 +25,7 @@ from glintguard_common.state import FlightEnvelope, Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig, obstacle_on_left
 from ifds_planner.plan import PlannerStatus, PlanResult
-from ifds_planner.reference import CenterlineField
+from ifds_planner.reference import Altitude, CenterlineField
 
 
 @dataclass(frozen=True)
@@ -77,7 +77,7 @@ class PidPlanner:
         return float(d[i]), (-1.0 if left else 1.0)
 
     def plan(self, state: UAVState, obstacles: ObstacleArrays,
-             altitude_target: float | None = None) -> PlanResult:
+             altitude: Altitude = None) -> PlanResult:
         t0 = time.perf_counter()
         c, env = self.config, self.envelope
         proj = self.field.river.project(state.position)
@@ -98,7 +98,7 @@ class PidPlanner:
             closeness = 1.0 - hit / c.warning_range_m
             course = course_now + sign * c.avoid_gain * max(closeness, 0.1)
             scale = max(c.min_speed_scale, hit / c.warning_range_m)
-        ref = self.field(state.position[None], altitude=altitude_target)[0]
+        ref = self.field(state.position[None], altitude=altitude)[0]
         vz = ref[2]
         vh = np.sqrt(max((env.cruise_speed * scale) ** 2 - vz**2, 0.0))
         vel = np.array([vh * np.cos(course), vh * np.sin(course), vz])

@@ -13,11 +13,11 @@ Safe fallbacks, never an exception out of ``tick`` and never a NaN setpoint:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from glintguard_common.state import FlightEnvelope, Setpoint, UAVState
+from glintguard_common.state import AltitudeCommand, FlightEnvelope, Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays
 from ifds_planner.plan import Planner, PlannerStatus, PlanResult
 
@@ -41,7 +41,7 @@ class PlannerCore:
         self.state: UAVState | None = None
         self.obstacles = ObstacleArrays.from_obstacles([])
         self.obstacles_stamp = -math.inf
-        self.altitude_target: float | None = None
+        self.altitude: AltitudeCommand | None = None
 
     def on_state(self, state: UAVState) -> None:
         self.state = state
@@ -50,8 +50,13 @@ class PlannerCore:
         """Obstacles described at time ``stamp`` (their motion model starts there)."""
         self.obstacles, self.obstacles_stamp = obstacles, stamp
 
-    def on_altitude(self, target: float | None) -> None:
-        self.altitude_target = None if target is None or not math.isfinite(target) else float(target)
+    def on_altitude(self, command: AltitudeCommand | None) -> None:
+        """DFAA's latest command (None: DFAA off, hold the survey altitude). Targets outside
+        the envelope are clamped into it."""
+        if command is not None:
+            target = self.envelope.clamp_altitude(command.target_altitude)
+            command = replace(command, target_altitude=target)
+        self.altitude = command
 
     def tick(self, now: float) -> PlanResult | None:
         state = self.state
@@ -66,7 +71,7 @@ class PlannerCore:
         elif len(obs):
             obs = obs.advanced(state.t - self.obstacles_stamp).with_margin(self.config.safety_margin_m)
         try:
-            result = self.planner.plan(state, obs, self.altitude_target)
+            result = self.planner.plan(state, obs, self.altitude)
         except (ValueError, FloatingPointError, np.linalg.LinAlgError) as err:
             return self._hold(state, now, f"planner error: {err}")
         sp = result.setpoint

@@ -99,7 +99,12 @@ class SmoothnessCritic:
 
 @dataclass(frozen=True)
 class EnvelopeCritic:
-    """Hard limits of eq. 3-6: turn rate, flight-path angle, altitude (0 or ∞)."""
+    """Hard limits of eq. 3-6: turn rate, flight-path angle, altitude (0 or ∞).
+
+    A rollout that starts outside the altitude band (a descent that undershot
+    h_min by centimetres) is feasible as long as it gets no further out: the
+    band is widened to the start altitude, so the planner can recover.
+    """
 
     max_heading_step: float  # ω_max·ΔT
     min_path_angle: float
@@ -112,9 +117,11 @@ class EnvelopeCritic:
         dpsi = np.abs(wrap_angle(np.diff(r.heading, axis=1)))
         th = r.path_angle[:, 1:]
         z = r.positions[:, 1:, 2]
+        z0 = r.positions[:, :1, 2]
+        low, high = np.minimum(self.min_altitude, z0) - tol, np.maximum(self.max_altitude, z0) + tol
         bad = (np.any(dpsi > self.max_heading_step + tol, axis=1)
                | np.any((th < self.min_path_angle - tol) | (th > self.max_path_angle + tol), axis=1)
-               | np.any((z < self.min_altitude - tol) | (z > self.max_altitude + tol), axis=1))
+               | np.any((z < low) | (z > high), axis=1))
         return np.where(bad, np.inf, 0.0)
 
 

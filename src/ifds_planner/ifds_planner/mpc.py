@@ -43,7 +43,7 @@ from ifds_planner.critics import (
 )
 from ifds_planner.ifds import modulate
 from ifds_planner.plan import PlannerStatus, PlanResult, steer_velocity
-from ifds_planner.reference import CenterlineField
+from ifds_planner.reference import Altitude, CenterlineField
 
 
 @dataclass(frozen=True)
@@ -177,7 +177,7 @@ class IfdsMpcPlanner:
 
     # -- rollout --------------------------------------------------------------------
     def rollout(self, state: UAVState, obs: ObstacleArrays, params: dict[str, np.ndarray],
-                altitude_target: float | None) -> Rollout:
+                altitude: Altitude) -> Rollout:
         env, n = self.envelope, self.config.horizon
         dt = env.dt
         speed = env.cruise_speed * params["speed"]
@@ -193,11 +193,14 @@ class IfdsMpcPlanner:
         p, v = pos[:, 0].copy(), vel[:, 0].copy()
         proj = river.project(p)
         for i in range(n):
-            u = self.field(p, altitude=altitude_target, projection=proj) * params["speed"][:, None]
+            u = self.field(p, altitude=altitude, projection=proj) * params["speed"][:, None]
             ubar, _ = modulate(p, u, obs, centers[i], axes[i], params["rho"], params["sigma"],
                                params["theta"], speed)
             v = steer_velocity(v, ubar, env.max_turn_rate * dt, env.min_flight_path_angle,
                                env.max_flight_path_angle, env.max_acceleration * dt)
+            # the modulation deflects vertically too (away from an obstacle's centre): never out of the band
+            v[:, 2] = np.clip(v[:, 2], np.minimum((env.min_altitude - p[:, 2]) / dt, 0.0),
+                              np.maximum((env.max_altitude - p[:, 2]) / dt, 0.0))
             p = p + v * dt
             proj = river.project(p, near=proj.segment)
             ref[:, i], pos[:, i + 1], vel[:, i + 1] = u, p, v
@@ -221,11 +224,11 @@ class IfdsMpcPlanner:
 
     # -- one cycle ------------------------------------------------------------------
     def plan(self, state: UAVState, obstacles: ObstacleArrays,
-             altitude_target: float | None = None) -> PlanResult:
+             altitude: Altitude = None) -> PlanResult:
         t0 = time.perf_counter()
         obs = self._in_range(state.position, obstacles)
         params = self.candidates(state, obs)
-        roll = self.rollout(state, obs, params, altitude_target)
+        roll = self.rollout(state, obs, params, altitude)
         cost = self.score(roll)
         feasible = bool(np.any(np.isfinite(cost)))
         if feasible:

@@ -9,6 +9,7 @@ import numpy as np
 
 from glintguard_common.state import Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays
+from ifds_planner.reference import Altitude
 
 
 @dataclass(frozen=True)
@@ -35,7 +36,7 @@ class Planner(Protocol):
     name: str
 
     def plan(self, state: UAVState, obstacles: ObstacleArrays,
-             altitude_target: float | None = None) -> PlanResult: ...
+             altitude: Altitude = None) -> PlanResult: ...
 
     def reset(self) -> None: ...
 

@@ -6,7 +6,10 @@
 * ``LGVFOrbit``: Lyapunov guidance vector field for a standoff orbit of radius
   R around a target (Frew et al. 2008), the field of the paper's §3.6.
 
-Both are vectorised over (..., 3) points and return speed-V0 velocities.
+Both are vectorised over (..., 3) points and return speed-V0 velocities. The
+vertical term is a linear altitude hold, or, given DFAA's ``AltitudeCommand``,
+its guidance term δu_z (eq. 3-23), so that the MPC's rollouts, and with them
+its constraints and costs, see the altitude change (eq. 3-24).
 """
 
 from __future__ import annotations
@@ -16,11 +19,19 @@ from dataclasses import dataclass
 import numpy as np
 
 from glintguard_common.river import Projection, River
+from glintguard_common.state import AltitudeCommand
+
+Altitude = AltitudeCommand | float | None
 
 
-def _with_vertical(horiz_dir: np.ndarray, z: np.ndarray, z_ref: np.ndarray | float, speed: float,
-                   k_z: float, max_climb: float) -> np.ndarray:
-    vz = np.clip(k_z * (z_ref - z), -max_climb, max_climb)
+def _with_vertical(horiz_dir: np.ndarray, z: np.ndarray, altitude: Altitude, survey_altitude: float,
+                   speed: float, k_z: float, max_climb: float) -> np.ndarray:
+    """Horizontal direction + vertical term, speed V0 kept (|u + δu| = V0, Assumption 3)."""
+    if isinstance(altitude, AltitudeCommand):
+        vz = np.clip(altitude.vertical_speed(z), -max_climb, max_climb)
+    else:
+        z_ref = survey_altitude if altitude is None else altitude
+        vz = np.clip(k_z * (z_ref - z), -max_climb, max_climb)
     vh = np.sqrt(np.maximum(speed**2 - vz**2, 0.0))
     return np.concatenate((horiz_dir * vh[..., None], vz[..., None]), axis=-1)
 
@@ -35,17 +46,16 @@ class CenterlineField:
     k_z: float = 0.5  # altitude-hold gain [1/s]
     max_climb: float = 3.0  # [m/s]
 
-    def __call__(self, points: np.ndarray, altitude: np.ndarray | float | None = None,
+    def __call__(self, points: np.ndarray, altitude: Altitude = None,
                  projection: Projection | None = None) -> np.ndarray:
-        """Reference velocity at points; ``altitude`` overrides the survey altitude (DFAA);
-        ``projection`` of the points on the river, when the caller has it already."""
+        """Reference velocity at points; ``altitude`` (a height or DFAA's command) overrides
+        the survey altitude; ``projection`` of the points on the river, if the caller has it."""
         p = np.asarray(points, dtype=float)
         proj = projection or self.river.project(p)
         course = np.arctan2(proj.tangent[..., 1], proj.tangent[..., 0]) \
             - self.approach_angle * (2.0 / np.pi) * np.arctan(proj.lateral / self.lateral_scale)
         horiz = np.stack((np.cos(course), np.sin(course)), axis=-1)
-        z_ref = self.altitude if altitude is None else altitude
-        return _with_vertical(horiz, p[..., 2], z_ref, self.speed, self.k_z, self.max_climb)
+        return _with_vertical(horiz, p[..., 2], altitude, self.altitude, self.speed, self.k_z, self.max_climb)
 
 
 @dataclass(frozen=True)
@@ -60,7 +70,7 @@ class LGVFOrbit:
     k_z: float = 0.5
     max_climb: float = 3.0
 
-    def __call__(self, points: np.ndarray, altitude: np.ndarray | float | None = None,
+    def __call__(self, points: np.ndarray, altitude: Altitude = None,
                  projection: Projection | None = None) -> np.ndarray:
         p = np.asarray(points, dtype=float)
         dx, dy = p[..., 0] - self.center[0], p[..., 1] - self.center[1]
@@ -72,5 +82,4 @@ class LGVFOrbit:
         uy = k * ((r**2 - big_r**2) * dy - c * 2 * r * big_r * dx)
         horiz = np.stack((ux, uy), axis=-1)
         horiz /= np.maximum(np.linalg.norm(horiz, axis=-1, keepdims=True), 1e-12)
-        z_ref = self.altitude if altitude is None else altitude
-        return _with_vertical(horiz, p[..., 2], z_ref, self.speed, self.k_z, self.max_climb)
+        return _with_vertical(horiz, p[..., 2], altitude, self.altitude, self.speed, self.k_z, self.max_climb)

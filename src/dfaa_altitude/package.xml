@@ -1,0 +1,19 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>dfaa_altitude</name>
+  <version>0.1.0</version>
+  <description>DFAA: camera footprint, effective observable width and the altitude guidance law.</description>
+  <maintainer email="dev@glintguard.invalid">glintguard developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>glintguard_common</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>
