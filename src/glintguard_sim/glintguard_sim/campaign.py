@@ -25,10 +25,12 @@ from glintguard_sim.scenario import Scenario, generate
 RUN_COLUMNS = ("scenario", "seed", "algorithm", "success", "collided", "reached_goal", "path_length_m",
                "smoothness", "min_obstacle_distance_m", "mean_coverage_ratio", "peak_effective_coverage_m2",
                "mean_effective_coverage_m2", "flight_time_s", "path_cost", "fallback_steps", "mean_step_ms",
-               "p95_step_ms")
+               "p95_step_ms", "min_altitude_m", "min_gsd_cm", "mean_gsd_cm", "effective_data_mpx_s",
+               "dfaa_active_s")
 SUMMARY_COLUMNS = ("scenario", "algorithm", "runs", "success_rate_pct", "collision_rate_pct", "path_length_m",
                    "smoothness", "min_obstacle_distance_m", "mean_coverage_ratio", "peak_effective_coverage_m2",
-                   "mean_effective_coverage_m2", "path_cost", "mean_step_ms", "p95_step_ms")
+                   "mean_effective_coverage_m2", "path_cost", "mean_step_ms", "p95_step_ms", "min_altitude_m",
+                   "mean_gsd_cm", "effective_data_mpx_s")
 TRAJECTORY_HEADER = "t,x,y,z,vx,vy,vz,yaw,pitch"
 
 
@@ -45,20 +47,23 @@ class SeedResult:
     scenario: Scenario
     rows: list[dict]
     trajectories: dict[str, np.ndarray]
+    altitude_traces: dict[str, np.ndarray]  # Episode.altitude_trace per algorithm
 
 
 def run_seed(job: Job) -> SeedResult:
     """Every algorithm on one scenario (the water raster is built once and shared)."""
     scenario = generate(job.family, job.seed, job.config.envelope.cruise_speed)
     water = WaterRaster.from_river(scenario.river)
-    rows, trajectories = [], {}
+    rows, trajectories, traces = [], {}, {}
     for algorithm in job.algorithms:
         episode = run_episode(scenario, algorithm, job.config)
+        covered = episode.coverage(water)
         row = {"scenario": job.family, "seed": job.seed, "algorithm": algorithm}
-        row.update(episode.metrics(water))
+        row.update(episode.metrics(water, covered))
         rows.append(row)
         trajectories[algorithm] = episode.trajectory_rows()
-    return SeedResult(scenario, rows, trajectories)
+        traces[algorithm] = episode.altitude_trace(covered[1])
+    return SeedResult(scenario, rows, trajectories, traces)
 
 
 def run_jobs(jobs: list[Job], workers: int = 1, progress: bool = True,

@@ -42,7 +42,7 @@ def _positive_int(text: str) -> int:
 
 def _config(args: argparse.Namespace) -> SimConfig:
     cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0,
-                    track_obstacles=getattr(args, "track", False))
+                    track_obstacles=getattr(args, "track", False), dfaa=not getattr(args, "no_dfaa", False))
     if getattr(args, "horizon", None):
         cfg = replace(cfg, mpc=replace(cfg.mpc, horizon=args.horizon))
     return cfg
@@ -71,6 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--horizon", type=_positive_int, default=None, help="MPC horizon N (default 20)")
     p.add_argument("--track", action="store_true",
                    help="perceive through the shadow predictor's EKF tracker (estimated motion, not the truth)")
+    p.add_argument("--no-dfaa", action="store_true", help="IFDS+MPC at the fixed survey altitude (no DFAA)")
     _common(p, 50)
 
     p = sub.add_parser("scenario", help="write one scenario as JSON")
@@ -89,6 +90,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--algorithms", type=_algorithms, default=ALGORITHMS)
     p.add_argument("--track", action="store_true", help="perceive through the EKF tracker")
     _common(p, 20)
+
+    p = sub.add_parser("dfaa-ablation", help="IFDS+MPC with and without DFAA on the narrow family (Fig. 13)")
+    p.add_argument("--scenario", choices=FAMILIES, default="narrow")
+    _common(p, 50)
     return parser
 
 
@@ -117,6 +122,15 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"N={r['horizon']:3d}  path cost {r['path_cost']:8.2f}  step {r['mean_step_ms']:.2f} ms "
                       f"(p95 {r['p95_step_ms']:.2f})  success {r['success_rate_pct']:.0f} %")
             print(f"wrote {args.out}/summary.csv and {args.out}/plots/horizon_sweep.png")
+            return 0
+        elif args.command == "dfaa-ablation":
+            seeds = list(range(args.seed, args.seed + args.runs))
+            table = experiments.dfaa_ablation(args.scenario, seeds, cfg, args.workers, args.out, not args.quiet)
+            for r in table:
+                print(f"dfaa={r['dfaa']!s:5}  success {100 * r['success_rate']:.0f} %  min altitude "
+                      f"{r['min_altitude_m']:.1f} m  min GSD {r['min_gsd_cm']:.2f} cm  effective data "
+                      f"{r['effective_data_mpx_s']:.3f} Mpx/s ({r['effective_data_gain_pct']:+.1f} %)")
+            print(f"wrote {args.out}/summary.csv, runs.csv, traces/ and plots/")
             return 0
         else:  # noise-sweep
             seeds = list(range(args.seed, args.seed + args.runs))

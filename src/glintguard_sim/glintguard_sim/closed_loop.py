@@ -83,8 +83,22 @@ class Episode:
         _, pitch = heading_and_path_angle(self.velocities)
         return np.column_stack((self.times, self.positions, self.velocities, self.yaws, pitch))
 
-    def metrics(self, water: WaterRaster | None = None) -> dict:
-        camera = self.config.camera
+    def coverage(self, water: WaterRaster | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Effective coverage area [m²] and valid ratio of the footprint per step."""
+        water = water or WaterRaster.from_river(self.scenario.river)
+        return coverage(self.positions, self.yaws, self.times, CAMERAS[self.config.camera], water,
+                        self.scenario.obstacle_arrays(), self.scenario.world)
+
+    def altitude_trace(self, valid_ratio: np.ndarray) -> np.ndarray:
+        """t, z, target H, active, W_eff, swath [m], GSD [cm], valid ratio per step (Fig. 13)."""
+        cam = CAMERAS[self.config.camera]
+        cmd = np.vstack((self.altitude_commands, self.altitude_commands[-1:]))[: len(self.times)]
+        z = self.positions[:, 2]
+        return np.column_stack((self.times, z, cmd, cam.footprint_size_m(z)[0], cam.gsd_m(z) * 100.0, valid_ratio))
+
+    def metrics(self, water: WaterRaster | None = None,
+                covered: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
+        """The run's metrics (docs/metrics.md); ``covered`` is ``self.coverage()`` if known."""
         obs = self.scenario.obstacle_arrays()
         dt = float(self.times[1] - self.times[0]) if len(self.times) > 1 else 0.1
         world = self.scenario.world
@@ -94,9 +108,8 @@ class Episode:
             gam = metrics.true_gammas(self.positions, self.times, obs)
             collided = bool(gam.size and np.any(gam <= 1.0))
             min_dist = metrics.min_obstacle_distance(self.positions, self.times, obs)
-        water = water or WaterRaster.from_river(self.scenario.river)
-        cam = CAMERAS[camera]
-        area, ratio = coverage(self.positions, self.yaws, self.times, cam, water, obs, world)
+        cam = CAMERAS[self.config.camera]
+        area, ratio = covered or self.coverage(water)
         gsd_cm = cam.gsd_m(self.positions[:, 2]) * 100.0
         return {
             "success": bool(self.reached_goal and not collided),

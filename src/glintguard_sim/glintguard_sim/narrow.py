@@ -19,7 +19,7 @@ NARROW_RIVER_M = 1000.0
 
 def narrow_obstacles(river: River, cruise_speed: float, channel_m: float = 24.0,
                      spacing_m: float = 40.0) -> tuple[SuperEllipsoid, ...]:
-    lo, hi = 0.3 * river.length, 0.7 * river.length
+    lo, hi = narrow_section(river)
     out: list[SuperEllipsoid] = []
     for s in np.arange(lo, hi + 1e-9, spacing_m):
         c = river.point_at(s)
@@ -34,3 +34,8 @@ def narrow_obstacles(river: River, cruise_speed: float, channel_m: float = 24.0,
                                       exponents=[2.0, 2.0, 2.0], yaw=float(np.arctan2(tan[1], tan[0])),
                                       obstacle_id=len(out)))
     return tuple(out)
+
+
+def narrow_section(river: River) -> tuple[float, float]:
+    """Arc-length span [m] of the narrow channel (where the bank-shadow columns stand)."""
+    return 0.3 * river.length, 0.7 * river.length

@@ -170,3 +170,34 @@ def sweep_plot(rows: list[dict], x_key: str, x_label: str, path: Path) -> None:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def dfaa_traces(dfaa: np.ndarray, fixed: np.ndarray, threshold_m: float, narrow_span: tuple[float, float],
+                path: Path) -> None:
+    """Altitude, swath width against W_eff, and GSD over time, with and without DFAA (Fig. 13).
+
+    Traces are ``Episode.altitude_trace`` arrays: t, z, H, active, W_eff, swath, GSD, ratio."""
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    for ax in axes:
+        ax.axvspan(*narrow_span, color="0.9", label="in the narrow channel")
+        ax.grid(alpha=0.3)
+    a, b, c = axes
+    a.plot(fixed[:, 0], fixed[:, 1], color="tab:gray", label="fixed altitude")
+    a.plot(dfaa[:, 0], dfaa[:, 1], color="tab:blue", label="DFAA")
+    a.plot(dfaa[:, 0], dfaa[:, 2], color="tab:blue", ls="--", lw=0.8, label="DFAA target H")
+    a.set_ylabel("altitude [m]")
+    b.plot(fixed[:, 0], fixed[:, 5], color="tab:gray", label="swath, fixed")
+    b.plot(dfaa[:, 0], dfaa[:, 5], color="tab:blue", label="swath, DFAA")
+    b.plot(dfaa[:, 0], dfaa[:, 4], color="tab:green", label="W_eff ahead")
+    b.axhline(threshold_m, color="tab:red", ls=":", label=f"τ = {threshold_m:.0f} m")
+    b.set_ylabel("width [m]")
+    c.plot(fixed[:, 0], fixed[:, 6], color="tab:gray", label="fixed altitude")
+    c.plot(dfaa[:, 0], dfaa[:, 6], color="tab:blue", label="DFAA")
+    c.set_ylabel("GSD [cm/px]")
+    c.set_xlabel("t [s]")
+    for ax in axes:
+        ax.legend(fontsize=8, loc="upper right")
+    fig.suptitle("DFAA through a narrow shadow-free channel")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -73,3 +73,21 @@ def test_tracked_perception_flies_safely_through_noise():
     ep = run_episode(generate("sparse", 1), "ifds_mpc", SimConfig(noise_sigma_m=2.0, track_obstacles=True))
     m = ep.metrics()
     assert m["reached_goal"] and not m["collided"]
+
+
+def test_dfaa_ablation_descends_in_the_channel_and_climbs_back(tmp_path):
+    out = tmp_path / "abl"
+    assert main(["dfaa-ablation", "--runs", "1", "--seed", "2", "--workers", "1", "--quiet", "--out", str(out)]) == 0
+    rows = {r["dfaa"]: r for r in csv.DictReader((out / "summary.csv").read_text().splitlines())}
+    on, off = rows["1"], rows["0"]
+    for col in ("success_rate", "min_altitude_m", "min_gsd_cm", "mean_gsd_cm", "effective_data_gain_pct"):
+        assert col in on
+    assert float(on["success_rate"]) == 1.0 and float(off["success_rate"]) == 1.0
+    assert float(on["narrow_min_altitude_m"]) < 60.0 and float(on["after_max_altitude_m"]) > 95.0
+    assert float(off["min_altitude_m"]) > 99.0
+    # the lowest GSD is the camera formula's at the lowest altitude (paper camera: 0.15 cm per m)
+    assert float(on["min_gsd_cm"]) == pytest.approx(0.15 * float(on["min_altitude_m"]), rel=1e-3)
+    trace = np.loadtxt(out / "traces" / "dfaa_2.csv", delimiter=",", skiprows=1)
+    assert (out / "traces" / "dfaa_2.csv").read_text().startswith("t,z,target_altitude_m,dfaa_active,w_eff_m")
+    assert np.all((trace[:, 1] >= 40.0 - 1e-6) & (trace[:, 1] <= 120.0))
+    assert (out / "plots" / "dfaa_seed2.png").exists()

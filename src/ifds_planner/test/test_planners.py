@@ -154,3 +154,24 @@ def test_fallback_can_hold_its_heading_while_infeasible(straight_river):
         np.testing.assert_allclose(direction, first)
     planner.plan(state(), ObstacleArrays.from_obstacles([]))  # feasible again: the hold is released
     assert planner._fallback_dir is None
+
+
+def test_mpc_rollouts_fly_the_dfaa_command_and_stay_in_the_band(straight_river):
+    from glintguard_common.state import AltitudeCommand
+
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
+    empty = ObstacleArrays.from_obstacles([])
+    descend = planner.plan(state(), empty, AltitudeCommand(0.0, 40.0, True, max_rate=3.0))
+    z = descend.predicted_path[:, 2]
+    assert np.all(np.diff(z) < 0) and z[-1] < 100.0 - 3.0  # the 2 s window sees the descent
+    assert descend.setpoint.velocity[2] < 0 and descend.status.feasible
+    # from just below the floor (a descent that undershot): feasible, and it climbs back
+    low = UAVState(0.0, [100.0, 0.0, ENV.min_altitude - 0.05], [10.0, 0.0, -0.2], 0.0)
+    result = planner.plan(low, empty, AltitudeCommand(0.0, ENV.min_altitude, True))
+    assert result.status.feasible
+    assert np.all(result.predicted_path[1:, 2] >= low.position[2] - 1e-9)
+    # a column whose bottom the flow would dive under is never followed below h_min
+    col = ObstacleArrays.from_obstacles([column(125.0, 1.0)]).with_margin(6.0)
+    near_floor = UAVState(0.0, [100.0, 0.0, ENV.min_altitude], [10.0, 0.0, 0.0], 0.0)
+    path = planner.plan(near_floor, col, AltitudeCommand(0.0, ENV.min_altitude, True)).predicted_path
+    assert np.all(path[:, 2] >= ENV.min_altitude - 1e-9)

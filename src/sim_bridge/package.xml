@@ -1,0 +1,20 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>sim_bridge</name>
+  <version>0.1.0</version>
+  <description>MAVLink bridge (pymavlink) to PX4 and ArduPilot, and a MAVLink vehicle simulator.</description>
+  <maintainer email="dev@glintguard.invalid">glintguard developers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>glintguard_common</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-pymavlink</exec_depend>
+
+  <test_depend>python3-pytest</test_depend>
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,1 @@
+"""MAVLink bridge to PX4 and ArduPilot, and a MAVLink vehicle simulator (no ROS)."""
