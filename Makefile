@@ -8,7 +8,7 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
-PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/glintguard_sim
+PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/sim_bridge src/glintguard_sim
 
 .PHONY: demo test bench campaign tune clean
 

@@ -1,0 +1,375 @@
+"""The bridge core: planner setpoints → SET_POSITION_TARGET_LOCAL_NED, vehicle telemetry → state.
+
+No sockets and no ROS here: ``handle(msg, now)`` takes each received pymavlink
+message, ``step(now)`` sends what is due through a pymavlink ``MAVLink``
+encoder (heartbeat, commands, targets) and advances the state machine,
+``set_setpoint`` takes the planner's output. The same core runs in the ROS
+node, in ``glintguard fly`` and in the tests (against real MAVLink bytes).
+
+Phases (``Phase``), each transition logged with its reason:
+
+* wait_vehicle → the first HEARTBEAT of an autopilot we command (PX4 or
+  ArduPilot; ``autopilot`` "auto" or the one expected) picks the vehicle's
+  (sysid, compid); every other system is ignored. Telemetry rates are asked for
+  with MAV_CMD_SET_MESSAGE_INTERVAL (ArduPilot sends only what is asked).
+* wait_position → a LOCAL_POSITION_NED (the estimator has a position).
+* PX4: prestream (hold setpoints > 1 s, PX4 refuses OFFBOARD without them) →
+  set_mode OFFBOARD (MAV_CMD_DO_SET_MODE, custom main mode 6) → arm → takeoff
+  (a setpoint above the vehicle at the survey altitude) → commanding.
+* ArduPilot Copter: set_mode GUIDED (4) → arm → takeoff (MAV_CMD_NAV_TAKEOFF,
+  wait for the altitude) → commanding.
+* Commands are retried with exponential backoff until acknowledged and seen
+  in the HEARTBEAT; STATUSTEXT reasons (e.g. "PreArm: ...") are relayed to the
+  log and the status. Before arming the mode is checked again (ArduPilot
+  returns to its initial mode when it finishes booting) and re-asserted. After
+  ``ready_timeout_s`` without success: failed, with the last reason.
+* Arming is sent only when ``allow_arming``; otherwise the bridge waits for the
+  pilot to arm.
+* commanding: the newest setpoint is streamed at ``stream_hz`` while it is
+  younger than ``setpoint_timeout_s``; then a hold at the position where the
+  vehicle was when the setpoints stopped; after ``hold_mode_timeout_s`` the
+  autopilot's own hold (PX4 AUTO.LOITER, ArduPilot LOITER) is requested and
+  streaming stops (hold_mode). Resuming needs a new engagement (restart).
+* released: the vehicle left OFFBOARD/GUIDED or was disarmed after takeoff
+  began (pilot or failsafe): the bridge stops commanding. It never fights.
+* Link: no HEARTBEAT for ``link_timeout_s`` → link_ok false (reported, the
+  phase is kept and the link reopened by the caller); restored on the next.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+from enum import Enum
+
+import numpy as np
+
+from glintguard_common.state import Setpoint
+from sim_bridge.frames import enu_to_ned, yaw_enu_to_ned
+from sim_bridge.modes import COMMAND_MODE, HOLD_MODE, autopilot_name, mode_request
+from sim_bridge.safety import Geofence, check_setpoint
+from sim_bridge.telemetry import TELEMETRY_RATES, Telemetry
+
+MAV_FRAME_LOCAL_NED = 1
+POSITION_VELOCITY_YAW = 0x09C0  # type_mask 2496: ignore acceleration (bits 6–8) and yaw rate (bit 11)
+MAV_TYPE_GCS, MAV_TYPE_ONBOARD_CONTROLLER = 6, 18
+MAV_AUTOPILOT_INVALID = 8
+MAV_STATE_ACTIVE = 4
+CMD_ARM, CMD_SET_MODE, CMD_TAKEOFF, CMD_MESSAGE_INTERVAL = 400, 176, 22, 511
+ACK_ACCEPTED, ACK_IN_PROGRESS = 0, 5
+ACK_NAMES = {0: "accepted", 1: "temporarily rejected", 2: "denied", 3: "unsupported", 4: "failed",
+             5: "in progress", 6: "cancelled"}
+
+
+class Phase(str, Enum):
+    WAIT_VEHICLE = "wait_vehicle"
+    WAIT_POSITION = "wait_position"
+    PRESTREAM = "prestream"
+    SET_MODE = "set_mode"
+    ARM = "arm"
+    TAKEOFF = "takeoff"
+    COMMANDING = "commanding"
+    HOLD_MODE = "hold_mode"
+    RELEASED = "released"
+    FAILED = "failed"
+
+
+ENGAGED = (Phase.TAKEOFF, Phase.COMMANDING)  # leaving the command mode here means a pilot or failsafe
+
+
+@dataclass(frozen=True)
+class BridgeConfig:
+    autopilot: str = "auto"  # "auto", "px4" or "ardupilot"
+    stream_hz: float = 20.0
+    heartbeat_hz: float = 1.0
+    prestream_s: float = 1.5  # PX4 wants > 1 s of setpoints before OFFBOARD
+    setpoint_timeout_s: float = 0.5
+    hold_mode_timeout_s: float = 3.0
+    link_timeout_s: float = 3.0
+    ack_timeout_s: float = 1.0
+    max_backoff_s: float = 4.0
+    ready_timeout_s: float = 120.0  # give up engaging after this long
+    allow_arming: bool = False
+    takeoff_altitude_m: float = 100.0
+    takeoff_tolerance_m: float = 2.0
+    geofence: Geofence = field(default_factory=Geofence)
+
+    def __post_init__(self) -> None:
+        if self.autopilot not in ("auto", "px4", "ardupilot"):
+            raise ValueError(f"autopilot must be auto, px4 or ardupilot, got {self.autopilot!r}")
+        rates = (self.stream_hz, self.heartbeat_hz)
+        times = (self.prestream_s, self.setpoint_timeout_s, self.hold_mode_timeout_s, self.link_timeout_s,
+                 self.ack_timeout_s, self.max_backoff_s, self.ready_timeout_s, self.takeoff_tolerance_m)
+        if not all(math.isfinite(v) and v > 0 for v in rates + times):
+            raise ValueError("rates, timeouts and tolerances must be positive and finite")
+        if self.stream_hz < 2.0:
+            raise ValueError("PX4 needs setpoints faster than 2 Hz")
+        if self.hold_mode_timeout_s <= self.setpoint_timeout_s:
+            raise ValueError("hold_mode_timeout_s must exceed setpoint_timeout_s")
+        g = self.geofence
+        if not g.min_altitude <= self.takeoff_altitude_m <= g.max_altitude:
+            raise ValueError("takeoff altitude outside the geofence's altitudes")
+
+
+@dataclass
+class _Pending:
+    command: int
+    params: tuple[float, ...]
+    attempts: int = 0
+    next_send: float = -math.inf
+    result: int | None = None
+
+
+@dataclass(frozen=True)
+class BridgeStatus:
+    phase: str
+    autopilot: str | None
+    mode: str
+    armed: bool
+    link_ok: bool
+    setpoint_age_s: float
+    holding: bool
+    reason: str
+    rejected_setpoints: int
+    clamped_setpoints: int
+    sent_targets: int
+
+
+class BridgeCore:
+    def __init__(self, mav, config: BridgeConfig | None = None, log=print, start: float = 0.0) -> None:
+        self.mav = mav  # a pymavlink MAVLink encoder: every *_send goes out through its file
+        self.config = config or BridgeConfig()
+        self.log = log
+        self.start = start
+        self.phase, self.phase_since = Phase.WAIT_VEHICLE, start
+        self.target: tuple[int, int] | None = None
+        self.autopilot: str | None = None
+        self.telemetry: Telemetry | None = None
+        self.setpoint: Setpoint | None = None
+        self.setpoint_rx = -math.inf
+        self.hold_position: np.ndarray | None = None
+        self.last_heartbeat = -math.inf
+        self.link_ok = False
+        self.engaged_at = math.nan
+        self.reason = ""
+        self.statustexts: deque[str] = deque(maxlen=20)
+        self.mode_sequence: list[str] = []
+        self.rejected = self.clamped = self.sent = 0
+        self._pending: _Pending | None = None
+        self._next_heartbeat = self._next_stream = start
+        self._next_interval_request = math.inf
+        self._armed_seen = False
+
+    # -- inputs -----------------------------------------------------------------------
+    def set_setpoint(self, setpoint: Setpoint | None, now: float, position=None, velocity=None,
+                     yaw: float = 0.0) -> bool:
+        """The planner's newest setpoint (or raw numbers, checked here); False if rejected."""
+        if setpoint is not None:
+            position, velocity, yaw = setpoint.position, setpoint.velocity, setpoint.yaw
+        checked = check_setpoint(position, velocity, yaw, 0.0, now, self.config.geofence)
+        if checked.setpoint is None:
+            self.rejected += 1
+            self._note(f"setpoint rejected: {checked.reason}")
+            return False
+        if checked.reason:
+            self.clamped += 1
+            self._note(checked.reason)
+        self.setpoint, self.setpoint_rx = checked.setpoint, now
+        return True
+
+    def handle(self, msg, now: float) -> None:
+        kind = msg.get_type()
+        if kind == "BAD_DATA":
+            return
+        src = (msg.get_srcSystem(), msg.get_srcComponent())
+        if self.target is None:
+            if kind == "HEARTBEAT":
+                self._discover(msg, src, now)
+            return
+        if src != self.target:
+            return  # another system or component: not ours to read
+        if kind == "HEARTBEAT":
+            if not self.link_ok:
+                self.log(f"link to {self.autopilot} {src} up")
+            self.last_heartbeat, self.link_ok = now, True
+        elif kind == "COMMAND_ACK":
+            self._on_ack(msg)
+        elif kind == "STATUSTEXT":
+            text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
+            text = text.rstrip("\x00")
+            self.statustexts.append(text)
+            self.reason = text
+            self.log(f"vehicle says: {text}")
+        self.telemetry.update(msg, now)
+        if kind == "HEARTBEAT" and (not self.mode_sequence or self.mode_sequence[-1] != self.telemetry.mode):
+            self.mode_sequence.append(self.telemetry.mode)
+
+    def _discover(self, msg, src: tuple[int, int], now: float) -> None:
+        if msg.autopilot == MAV_AUTOPILOT_INVALID or msg.type in (MAV_TYPE_GCS, MAV_TYPE_ONBOARD_CONTROLLER):
+            return
+        name = autopilot_name(msg.autopilot)
+        if name is None:
+            self._note(f"ignoring system {src}: autopilot {msg.autopilot} is neither PX4 nor ArduPilot")
+            return
+        if self.config.autopilot not in ("auto", name):
+            self._to(Phase.FAILED, now, f"expected {self.config.autopilot}, but system {src} is {name}")
+            return
+        self.target, self.autopilot, self.telemetry = src, name, Telemetry(name)
+        self.last_heartbeat, self.link_ok = now, True
+        self._request_telemetry(now)
+        self._to(Phase.WAIT_POSITION, now, f"vehicle {src} is {name}")
+        self.handle(msg, now)
+
+    def _on_ack(self, msg) -> None:
+        p = self._pending
+        if p is None or msg.command != p.command:
+            return
+        p.result = int(msg.result)
+        if p.result not in (ACK_ACCEPTED, ACK_IN_PROGRESS):
+            why = f"command {p.command} {ACK_NAMES.get(p.result, p.result)}"
+            self.reason = f"{why}: {self.statustexts[-1]}" if self.statustexts else why
+            self.log(self.reason)
+
+    # -- the loop ---------------------------------------------------------------------
+    def step(self, now: float) -> BridgeStatus:
+        c = self.config
+        if now >= self._next_heartbeat:
+            self.mav.heartbeat_send(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE)
+            self._next_heartbeat = now + 1.0 / c.heartbeat_hz
+        if self.target is not None and self.link_ok and now - self.last_heartbeat > c.link_timeout_s:
+            self.link_ok = False
+            self._note(f"link lost: no heartbeat for {now - self.last_heartbeat:.1f} s")
+        if now >= self._next_interval_request:
+            self._request_telemetry(now)
+        self._advance(now)
+        if now >= self._next_stream:
+            self._next_stream = max(self._next_stream + 1.0 / c.stream_hz, now - 0.5 / c.stream_hz)
+            self._stream(now)
+        return self.status(now)
+
+    def _advance(self, now: float) -> None:
+        c, t, ph = self.config, self.telemetry, self.phase
+        if ph in (Phase.RELEASED, Phase.FAILED):
+            return
+        if ph == Phase.HOLD_MODE:  # ask (a few times) until the hold shows; then it is the pilot's vehicle
+            hold = HOLD_MODE[self.autopilot]
+            if t.mode != hold and (self._pending is None or self._pending.attempts < 3):
+                req = mode_request(self.autopilot, hold)
+                self._command(CMD_SET_MODE, (req.param1, req.param2, req.param3), now)
+            return
+        if ph == Phase.WAIT_VEHICLE:
+            if now - self.start > c.ready_timeout_s:
+                self._to(Phase.FAILED, now, "no PX4 or ArduPilot heartbeat")
+            return
+        if ph not in ENGAGED and now - self.engaged_at > c.ready_timeout_s:
+            self._to(Phase.FAILED, now, f"gave up engaging after {c.ready_timeout_s:.0f} s ({self.reason})")
+            return
+        command_mode = COMMAND_MODE[self.autopilot]
+        if ph in ENGAGED and (t.mode != command_mode or not t.armed):
+            why = f"mode {t.mode}" if t.mode != command_mode else "disarmed"
+            self._to(Phase.RELEASED, now, f"vehicle left {command_mode} ({why}): pilot or failsafe, stopped "
+                                          "commanding")
+        elif ph == Phase.WAIT_POSITION:
+            if t.position is not None:
+                self.hold_position = t.position.copy()
+                nxt = Phase.PRESTREAM if self.autopilot == "px4" else Phase.SET_MODE
+                self._to(nxt, now, "position estimate received")
+        elif ph == Phase.PRESTREAM:
+            if now - self.phase_since >= c.prestream_s:
+                self._to(Phase.SET_MODE, now, f"streamed setpoints for {c.prestream_s:.1f} s")
+        elif ph == Phase.SET_MODE:
+            if t.mode == command_mode:
+                self._to(Phase.ARM, now, f"vehicle in {command_mode}")
+            else:
+                req = mode_request(self.autopilot, command_mode)
+                self._command(CMD_SET_MODE, (req.param1, req.param2, req.param3), now)
+        elif ph == Phase.ARM:
+            if t.mode != command_mode:
+                self._to(Phase.SET_MODE, now, f"vehicle went back to {t.mode} before arming: re-asserting")
+            elif t.armed:
+                self._to(Phase.TAKEOFF, now, "armed")
+            elif c.allow_arming:
+                self._command(CMD_ARM, (1.0,), now)
+            elif now - self.phase_since < 1e-9:
+                self.log("arming is not allowed (allow_arming false): waiting for the pilot to arm")
+        elif ph == Phase.TAKEOFF:
+            if t.position[2] >= c.takeoff_altitude_m - c.takeoff_tolerance_m:
+                self._to(Phase.COMMANDING, now, f"at {t.position[2]:.1f} m")
+            elif self.autopilot == "ardupilot":
+                self._command(CMD_TAKEOFF, (0.0,) * 6 + (c.takeoff_altitude_m,), now)
+        elif ph == Phase.COMMANDING:
+            stale = now - self.setpoint_rx
+            if stale > c.setpoint_timeout_s and self.hold_position is None:
+                self.hold_position = t.position.copy()
+                self._note(f"setpoint {stale:.2f} s old: holding at {np.round(self.hold_position, 1).tolist()}")
+            elif stale <= c.setpoint_timeout_s:
+                self.hold_position = None
+            if stale > c.hold_mode_timeout_s:
+                self._to(Phase.HOLD_MODE, now, f"no setpoint for {stale:.1f} s: asking for {HOLD_MODE[self.autopilot]}")
+
+    def _stream(self, now: float) -> None:
+        """Targets go out only while engaging (PX4) or commanding, at ``stream_hz``."""
+        c, ph = self.config, self.phase
+        px4_engaging = self.autopilot == "px4" and ph in (Phase.PRESTREAM, Phase.SET_MODE, Phase.ARM)
+        if not (px4_engaging or ph in ENGAGED) or self.telemetry is None or self.telemetry.position is None:
+            return
+        if ph == Phase.COMMANDING and self.hold_position is None and self.setpoint is not None:
+            sp = self.setpoint
+            self._send_target(now, sp.position, sp.velocity, sp.yaw)
+            return
+        if self.hold_position is None:
+            self.hold_position = self.telemetry.position.copy()
+        hold = self.hold_position.copy()
+        if ph == Phase.TAKEOFF:
+            hold[2] = c.takeoff_altitude_m
+            if self.autopilot == "ardupilot":
+                return  # ArduPilot climbs on NAV_TAKEOFF; a target now would cancel it
+        self._send_target(now, hold, np.zeros(3), self.telemetry.yaw)
+
+    def _send_target(self, now: float, position: np.ndarray, velocity: np.ndarray, yaw: float) -> None:
+        p, v = enu_to_ned(position), enu_to_ned(velocity)
+        ms = int((now - self.start) * 1000) & 0xFFFFFFFF
+        self.mav.set_position_target_local_ned_send(ms, *self.target, MAV_FRAME_LOCAL_NED, POSITION_VELOCITY_YAW,
+                                                    *p, *v, 0.0, 0.0, 0.0, float(yaw_enu_to_ned(yaw)), 0.0)
+        self.sent += 1
+
+    # -- helpers ----------------------------------------------------------------------
+    def _command(self, command: int, params: tuple[float, ...], now: float) -> None:
+        """Send (or re-send, with exponential backoff) a COMMAND_LONG until its effect is seen."""
+        p = self._pending
+        if p is None or p.command != command:
+            p = self._pending = _Pending(command, params)
+        if now < p.next_send or p.result in (ACK_ACCEPTED, ACK_IN_PROGRESS):
+            return  # not due, or accepted: its effect shows in the telemetry (or the phase times out)
+        full = (tuple(params) + (0.0,) * 7)[:7]
+        self.mav.command_long_send(*self.target, command, min(p.attempts, 255), *full)
+        p.attempts += 1
+        p.next_send = now + min(self.config.ack_timeout_s * 2 ** (p.attempts - 1), self.config.max_backoff_s)
+
+    def _request_telemetry(self, now: float) -> None:
+        for msg_id, rate in TELEMETRY_RATES.values():
+            self.mav.command_long_send(*self.target, CMD_MESSAGE_INTERVAL, 0, msg_id, 1e6 / rate, 0, 0, 0, 0, 0)
+        # ArduPilot may drop requests while booting: repeat until the position flows
+        self._next_interval_request = now + 5.0 if self.phase in (Phase.WAIT_VEHICLE, Phase.WAIT_POSITION) \
+            else math.inf
+
+    def _to(self, phase: Phase, now: float, why: str) -> None:
+        self.log(f"bridge: {self.phase.value} -> {phase.value}: {why}")
+        if phase == Phase.WAIT_POSITION:
+            self.engaged_at = now
+        if phase == Phase.FAILED:
+            self.reason = why
+        self.phase, self.phase_since, self._pending = phase, now, None
+
+    def _note(self, text: str) -> None:
+        if text != self.reason:
+            self.log(text)
+        self.reason = text
+
+    def status(self, now: float) -> BridgeStatus:
+        t = self.telemetry
+        return BridgeStatus(self.phase.value, self.autopilot, t.mode if t else "UNKNOWN", bool(t and t.armed),
+                            self.link_ok, now - self.setpoint_rx, self.hold_position is not None
+                            and self.phase == Phase.COMMANDING, self.reason, self.rejected, self.clamped,
+                            self.sent)

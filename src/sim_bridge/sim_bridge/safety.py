@@ -1,0 +1,80 @@
+"""Setpoint checks before anything is sent to a flight controller.
+
+* non-finite positions, velocities or yaw are rejected outright (a NaN target
+  is a known cause of fly-aways);
+* the position is clamped into the geofence (an axis-aligned box, or a polygon
+  tested with matplotlib's Path) and the altitude envelope; the velocity is
+  scaled to the speed limit; each clamp is reported.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from matplotlib.path import Path as PolygonPath
+
+from glintguard_common.state import Setpoint
+
+
+@dataclass(frozen=True)
+class Geofence:
+    """Horizontal box [x_min, x_max] × [y_min, y_max] (ENU, map frame) or a polygon, plus altitudes."""
+
+    x_min: float = -math.inf
+    x_max: float = math.inf
+    y_min: float = -math.inf
+    y_max: float = math.inf
+    min_altitude: float = 0.0
+    max_altitude: float = 120.0
+    max_speed: float = 12.0
+    polygon: tuple[tuple[float, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        if not (self.x_min < self.x_max and self.y_min < self.y_max and self.min_altitude < self.max_altitude):
+            raise ValueError("geofence bounds must be ordered (min < max)")
+        if self.max_speed <= 0:
+            raise ValueError("max_speed must be positive")
+        if self.polygon and len(self.polygon) < 3:
+            raise ValueError("a geofence polygon needs at least 3 vertices")
+
+
+def _nearest_on_polygon(poly: np.ndarray, p: np.ndarray) -> np.ndarray:
+    a, b = poly, np.roll(poly, -1, axis=0)
+    ab = b - a
+    t = np.clip(np.sum((p - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0.0, 1.0)
+    foot = a + t[:, None] * ab
+    return foot[np.argmin(np.linalg.norm(foot - p, axis=1))]
+
+
+@dataclass(frozen=True)
+class Checked:
+    setpoint: Setpoint | None  # None: rejected
+    reason: str = ""  # why it was rejected or clamped ("" when passed unchanged)
+
+
+def check_setpoint(position, velocity, yaw: float, yaw_rate: float, t: float, fence: Geofence) -> Checked:
+    """Validate raw setpoint numbers; clamp into the fence; never returns a non-finite setpoint."""
+    pos, vel = np.asarray(position, dtype=float), np.asarray(velocity, dtype=float)
+    if pos.shape != (3,) or vel.shape != (3,):
+        return Checked(None, "setpoint position and velocity must have 3 components")
+    if not (np.all(np.isfinite(pos)) and np.all(np.isfinite(vel)) and math.isfinite(yaw)
+            and math.isfinite(yaw_rate) and math.isfinite(t)):
+        return Checked(None, "non-finite setpoint rejected")
+    reasons = []
+    clamped = pos.copy()
+    clamped[0] = min(max(clamped[0], fence.x_min), fence.x_max)
+    clamped[1] = min(max(clamped[1], fence.y_min), fence.y_max)
+    if fence.polygon:
+        poly = np.asarray(fence.polygon, dtype=float)
+        if not PolygonPath(poly).contains_point(clamped[:2]):
+            clamped[:2] = _nearest_on_polygon(poly, clamped[:2])
+    clamped[2] = min(max(clamped[2], fence.min_altitude), fence.max_altitude)
+    if not np.allclose(clamped, pos):
+        reasons.append("position clamped into the geofence")
+    speed = float(np.linalg.norm(vel))
+    if speed > fence.max_speed:
+        vel = vel * (fence.max_speed / speed)
+        reasons.append("speed clamped")
+    return Checked(Setpoint(t, clamped, vel, yaw, yaw_rate), "; ".join(reasons))

@@ -1,0 +1,66 @@
+"""Autopilot telemetry → vehicle state in ENU (map frame = the autopilot's local frame).
+
+Reads LOCAL_POSITION_NED (position, velocity), ATTITUDE (yaw), GLOBAL_POSITION_INT
+(latitude, longitude, altitude), SYS_STATUS (battery) and HEARTBEAT (mode,
+armed). Frames are converted in ``sim_bridge.frames`` only.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from glintguard_common.state import UAVState
+from sim_bridge.frames import ned_to_enu, yaw_ned_to_enu
+from sim_bridge.modes import decode_mode, is_armed
+
+# MAVLink message ids the bridge asks for with MAV_CMD_SET_MESSAGE_INTERVAL, and their rates [Hz]
+TELEMETRY_RATES = {"SYS_STATUS": (1, 1.0), "ATTITUDE": (30, 20.0), "LOCAL_POSITION_NED": (32, 20.0),
+                   "GLOBAL_POSITION_INT": (33, 5.0)}
+
+
+@dataclass
+class Telemetry:
+    autopilot: str
+    position: np.ndarray | None = None  # ENU [m]
+    velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    yaw: float = 0.0  # ENU, from +x (east)
+    position_time: float = -math.inf  # local clock of the last LOCAL_POSITION_NED
+    mode: str = "UNKNOWN"
+    armed: bool = False
+    latitude: float = math.nan
+    longitude: float = math.nan
+    altitude_amsl: float = math.nan
+    battery_v: float = math.nan
+    battery_pct: float = math.nan
+
+    def update(self, msg, now: float) -> bool:
+        """Absorb one message; True when it changed the position estimate."""
+        kind = msg.get_type()
+        if kind == "LOCAL_POSITION_NED":
+            values = (msg.x, msg.y, msg.z, msg.vx, msg.vy, msg.vz)
+            if not all(math.isfinite(v) for v in values):
+                return False  # a broken estimate is not a position
+            self.position = ned_to_enu(np.array(values[:3]))
+            self.velocity = ned_to_enu(np.array(values[3:]))
+            self.position_time = now
+            return True
+        if kind == "ATTITUDE" and math.isfinite(msg.yaw):
+            self.yaw = float(yaw_ned_to_enu(msg.yaw))
+        elif kind == "GLOBAL_POSITION_INT":
+            self.latitude, self.longitude, self.altitude_amsl = msg.lat * 1e-7, msg.lon * 1e-7, msg.alt * 1e-3
+        elif kind == "SYS_STATUS":
+            self.battery_v = msg.voltage_battery * 1e-3 if msg.voltage_battery != 65535 else math.nan
+            self.battery_pct = float(msg.battery_remaining) if msg.battery_remaining >= 0 else math.nan
+        elif kind == "HEARTBEAT":
+            self.mode = decode_mode(self.autopilot, msg.custom_mode)
+            self.armed = is_armed(msg.base_mode)
+        return False
+
+    def state(self, t: float) -> UAVState | None:
+        """The vehicle as a UAVState stamped ``t`` (None before any position)."""
+        if self.position is None:
+            return None
+        return UAVState(t, self.position, self.velocity, self.yaw)
