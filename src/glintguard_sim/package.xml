@@ -11,6 +11,7 @@
   <exec_depend>ifds_planner</exec_depend>
   <exec_depend>shadow_predictor</exec_depend>
   <exec_depend>dfaa_altitude</exec_depend>
+  <exec_depend>sim_bridge</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

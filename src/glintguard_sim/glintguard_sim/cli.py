@@ -6,6 +6,7 @@ Sub-command names, flags and output columns are a published contract: add, don't
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 import time
 from dataclasses import replace
@@ -14,7 +15,10 @@ from pathlib import Path
 from glintguard_sim import experiments
 from glintguard_sim.campaign import default_workers, summary_markdown
 from glintguard_sim.closed_loop import ALGORITHMS, SimConfig
+from glintguard_sim.fly import FlyConfig, fly
 from glintguard_sim.scenario import FAMILIES, generate
+from sim_bridge.serve import serve_vehicle
+from sim_bridge.vehicle_sim import VehicleConfig
 
 
 def _algorithms(text: str) -> tuple[str, ...]:
@@ -56,6 +60,11 @@ def _common(p: argparse.ArgumentParser, runs: int) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def _signing(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--key-file", type=Path, default=None, help="MAVLink 2 signing key (64 hex digits); off if unset")
+    p.add_argument("--allow-unsigned", action="store_true", help="with a key: still accept unsigned messages")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="glintguard", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -91,6 +100,25 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--track", action="store_true", help="perceive through the EKF tracker")
     _common(p, 20)
 
+    p = sub.add_parser("vehicle-sim", help="a MAVLink vehicle (PX4 or ArduPilot behaviour) for tests and demos")
+    p.add_argument("--listen", required=True, help="pymavlink connection string, e.g. udpin:127.0.0.1:14540")
+    p.add_argument("--autopilot", choices=("px4", "ardupilot"), required=True)
+    p.add_argument("--boot-s", type=float, default=5.0, help="seconds without a position estimate (default 5)")
+    p.add_argument("--duration", type=float, default=None, help="stop after this many seconds (default: never)")
+    p.add_argument("--target-log", type=Path, default=None, help="CSV of every position target received")
+    _signing(p)
+
+    p = sub.add_parser("fly", help="the live pipeline against a MAVLink vehicle (simulator, SITL or real)")
+    p.add_argument("--connect", required=True, help="pymavlink connection string, e.g. udpout:127.0.0.1:14540")
+    p.add_argument("--autopilot", choices=("auto", "px4", "ardupilot"), default="auto")
+    p.add_argument("--scenario", choices=FAMILIES, default="dense")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--no-arm", action="store_true", help="never send an arm command: wait for the pilot to arm")
+    p.add_argument("--no-dfaa", action="store_true", help="fly at the fixed survey altitude")
+    p.add_argument("--engage-timeout", type=float, default=120.0, help="give up engaging after this [s]")
+    _signing(p)
+
     p = sub.add_parser("dfaa-ablation", help="IFDS+MPC with and without DFAA on the narrow family (Fig. 13)")
     p.add_argument("--scenario", choices=FAMILIES, default="narrow")
     _common(p, 50)
@@ -106,7 +134,20 @@ def main(argv: list[str] | None = None) -> int:
             generate(args.scenario, args.seed).save(args.out)
             print(f"wrote {args.out}")
             return 0
+        if args.command == "vehicle-sim":
+            vehicle = VehicleConfig(boot_s=args.boot_s, position_s=min(2.0, args.boot_s))
+            serve_vehicle(args.listen, args.autopilot, vehicle, args.duration,
+                          args.target_log, args.key_file, args.allow_unsigned)
+            return 0
         cfg = _config(args)
+        if args.command == "fly":
+            summary = fly(generate(args.scenario, args.seed), FlyConfig(
+                args.connect, args.autopilot, allow_arming=not args.no_arm, key_file=args.key_file,
+                allow_unsigned=args.allow_unsigned, engage_timeout_s=args.engage_timeout, dfaa=not args.no_dfaa),
+                args.out, cfg)
+            print(json.dumps(summary, indent=1))
+            print(f"wrote {args.out}/trajectory.csv and {args.out}/summary.json")
+            return 0 if summary["success"] else 1
         if args.command == "demo":
             summary = experiments.campaign(["dense"], list(range(10)), ALGORITHMS, cfg, args.workers, args.out)
         elif args.command == "campaign":

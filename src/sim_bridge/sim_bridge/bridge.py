@@ -41,7 +41,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
@@ -62,7 +62,7 @@ ACK_NAMES = {0: "accepted", 1: "temporarily rejected", 2: "denied", 3: "unsuppor
              5: "in progress", 6: "cancelled"}
 
 
-class Phase(str, Enum):
+class Phase(StrEnum):
     WAIT_VEHICLE = "wait_vehicle"
     WAIT_POSITION = "wait_position"
     PRESTREAM = "prestream"
@@ -116,6 +116,7 @@ class BridgeConfig:
 class _Pending:
     command: int
     params: tuple[float, ...]
+    repeat_after_accept: bool = True  # False: an accepted command is never sent again (a takeoff)
     attempts: int = 0
     next_send: float = -math.inf
     result: int | None = None
@@ -194,7 +195,7 @@ class BridgeCore:
                 self.log(f"link to {self.autopilot} {src} up")
             self.last_heartbeat, self.link_ok = now, True
         elif kind == "COMMAND_ACK":
-            self._on_ack(msg)
+            self._on_ack(msg, now)
         elif kind == "STATUSTEXT":
             text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
             text = text.rstrip("\x00")
@@ -221,12 +222,15 @@ class BridgeCore:
         self._to(Phase.WAIT_POSITION, now, f"vehicle {src} is {name}")
         self.handle(msg, now)
 
-    def _on_ack(self, msg) -> None:
+    def _on_ack(self, msg, now: float) -> None:
         p = self._pending
         if p is None or msg.command != p.command:
             return
         p.result = int(msg.result)
-        if p.result not in (ACK_ACCEPTED, ACK_IN_PROGRESS):
+        if p.result in (ACK_ACCEPTED, ACK_IN_PROGRESS):
+            # accepted: its effect shows in the telemetry; ask again only if it has not after a while
+            p.next_send = now + self.config.max_backoff_s if p.repeat_after_accept else math.inf
+        else:
             why = f"command {p.command} {ACK_NAMES.get(p.result, p.result)}"
             self.reason = f"{why}: {self.statustexts[-1]}" if self.statustexts else why
             self.log(self.reason)
@@ -297,9 +301,9 @@ class BridgeCore:
             if t.position[2] >= c.takeoff_altitude_m - c.takeoff_tolerance_m:
                 self._to(Phase.COMMANDING, now, f"at {t.position[2]:.1f} m")
             elif self.autopilot == "ardupilot":
-                self._command(CMD_TAKEOFF, (0.0,) * 6 + (c.takeoff_altitude_m,), now)
+                self._command(CMD_TAKEOFF, (0.0,) * 6 + (c.takeoff_altitude_m,), now, repeat_after_accept=False)
         elif ph == Phase.COMMANDING:
-            stale = now - self.setpoint_rx
+            stale = now - max(self.setpoint_rx, self.phase_since)  # no setpoint yet counts from engagement
             if stale > c.setpoint_timeout_s and self.hold_position is None:
                 self.hold_position = t.position.copy()
                 self._note(f"setpoint {stale:.2f} s old: holding at {np.round(self.hold_position, 1).tolist()}")
@@ -335,13 +339,13 @@ class BridgeCore:
         self.sent += 1
 
     # -- helpers ----------------------------------------------------------------------
-    def _command(self, command: int, params: tuple[float, ...], now: float) -> None:
+    def _command(self, command: int, params: tuple[float, ...], now: float, repeat_after_accept: bool = True) -> None:
         """Send (or re-send, with exponential backoff) a COMMAND_LONG until its effect is seen."""
         p = self._pending
         if p is None or p.command != command:
-            p = self._pending = _Pending(command, params)
-        if now < p.next_send or p.result in (ACK_ACCEPTED, ACK_IN_PROGRESS):
-            return  # not due, or accepted: its effect shows in the telemetry (or the phase times out)
+            p = self._pending = _Pending(command, params, repeat_after_accept)
+        if now < p.next_send:
+            return
         full = (tuple(params) + (0.0,) * 7)[:7]
         self.mav.command_long_send(*self.target, command, min(p.attempts, 255), *full)
         p.attempts += 1

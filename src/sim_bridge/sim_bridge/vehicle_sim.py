@@ -5,11 +5,12 @@ It is a test peer, not a flight controller. What it does:
 * HEARTBEAT at 1 Hz with the flavour's autopilot id (PX4 12, ArduPilot 3),
   MAV_TYPE_QUADROTOR, custom_mode in the flavour's encoding, the armed flag
   in base_mode, MAV_STATE_STANDBY / ACTIVE.
-* Boot: for ``boot_s`` the estimator has no position: no LOCAL_POSITION_NED,
-  arming refused with COMMAND_ACK FAILED and a STATUSTEXT reason ("PreArm:
-  EKF3 waiting for GPS" / "Preflight Fail: ekf2 missing data"); an ArduPilot
-  that was switched to another mode during boot returns to its initial mode
-  (STABILIZE) when the boot ends.
+* Boot: for ``position_s`` the estimator has no position (no
+  LOCAL_POSITION_NED); until ``boot_s`` arming is refused with COMMAND_ACK
+  FAILED and a STATUSTEXT reason ("PreArm: EKF3 still initialising" /
+  "Preflight Fail: ekf2 missing data"); an ArduPilot that was switched to
+  another mode during boot returns to its initial mode (STABILIZE) when the
+  boot ends.
 * MAV_CMD_DO_SET_MODE: PX4 refuses OFFBOARD (DENIED) unless setpoints arrived
   in the last 0.5 s for ≥ 1 s; ArduPilot refuses GUIDED while booting. Any
   known mode of the flavour is accepted from any sender (so a test can act as
@@ -61,7 +62,8 @@ DEFAULT_RATES = {"px4": {"SYS_STATUS": 1.0, "ATTITUDE": 10.0, "LOCAL_POSITION_NE
 
 @dataclass(frozen=True)
 class VehicleConfig:
-    boot_s: float = 5.0  # ArduPilot SITL takes ~40 s from a cold boot
+    boot_s: float = 5.0  # arming possible from here (ArduPilot SITL takes ~40 s from a cold boot)
+    position_s: float = 2.0  # position estimate from here
     offboard_loss_s: float = 1.0  # PX4 COM_OF_LOSS_T
     disarm_delay_s: float = 10.0  # ArduPilot DISARM_DELAY
     max_speed: float = 12.0
@@ -71,6 +73,11 @@ class VehicleConfig:
     home_lat: float = 30.5
     home_lon: float = 114.3
     home_alt: float = 20.0
+
+
+    def __post_init__(self) -> None:
+        if not 0 <= self.position_s <= self.boot_s:
+            raise ValueError("need 0 <= position_s <= boot_s")
 
 
 class VehicleSim:
@@ -126,7 +133,7 @@ class VehicleSim:
             if not recent or now - recent[-1] > 0.5 or recent[-1] - recent[0] < 1.0:
                 self._text("Switching to Offboard is currently not available")
                 return DENIED
-        if self.flavour == "ardupilot" and mode == "GUIDED" and not self.booted:
+        if self.flavour == "ardupilot" and mode == "GUIDED" and not self._has_position():
             self._text("Mode change failed: GUIDED requires position")
             return FAILED
         if not self.booted:
@@ -152,7 +159,7 @@ class VehicleSim:
                 self.armed = False
                 return ACCEPTED
             if not self.booted:
-                self._text("PreArm: EKF3 waiting for GPS" if self.flavour == "ardupilot"
+                self._text("PreArm: EKF3 still initialising" if self.flavour == "ardupilot"
                            else "Preflight Fail: ekf2 missing data")
                 return FAILED
             allowed = ("OFFBOARD", "AUTO.LOITER") if self.flavour == "px4" else ("GUIDED", "LOITER")
@@ -172,6 +179,9 @@ class VehicleSim:
         return UNSUPPORTED
 
     # -- time -------------------------------------------------------------------------
+    def _has_position(self) -> bool:
+        return self._last_step - self.start >= self.config.position_s
+
     def step(self, now: float) -> None:
         c, dt = self.config, max(now - self._last_step, 0.0)
         self._last_step = now
@@ -236,11 +246,11 @@ class VehicleSim:
         ms = int((now - self.start) * 1000) & 0xFFFFFFFF
         c = self.config
         if name == "LOCAL_POSITION_NED":
-            if self.booted:  # no position estimate while booting
+            if self._has_position():
                 self.mav.local_position_ned_send(ms, *self.pos, *self.vel)
         elif name == "ATTITUDE":
             self.mav.attitude_send(ms, 0.0, 0.0, self.yaw, 0.0, 0.0, 0.0)
-        elif name == "GLOBAL_POSITION_INT" and self.booted:
+        elif name == "GLOBAL_POSITION_INT" and self._has_position():
             lat = c.home_lat + self.pos[0] / 111_320.0
             lon = c.home_lon + self.pos[1] / (111_320.0 * math.cos(math.radians(c.home_lat)))
             self.mav.global_position_int_send(ms, int(lat * 1e7), int(lon * 1e7), int((c.home_alt - self.pos[2]) * 1e3),
