@@ -7,7 +7,7 @@ import pytest
 
 from glintguard_common.state import Setpoint
 from sim_bridge.bridge import CMD_ARM, CMD_SET_MODE, BridgeConfig
-from sim_bridge.link import mavlink, setup_signing
+from sim_bridge.link import mavlink, read_key, setup_signing
 
 from .conftest import planner_feed
 
@@ -87,13 +87,38 @@ def test_link_drop_is_reported_and_recovers(make_pair):
     assert pair.bridge.link_ok
 
 
-def test_vehicle_that_never_acks_makes_a_clear_failure(make_pair):
+@pytest.mark.parametrize("behaviour", ["refuses", "silent"])
+def test_vehicle_that_refuses_or_never_acks_makes_a_clear_failure(make_pair, behaviour):
     pair = make_pair("px4", bridge=dict(ready_timeout_s=15.0))
-    pair.vehicle._command = lambda msg, now: 4 if msg.command == CMD_SET_MODE else 0  # refuses OFFBOARD
+    handle = pair.vehicle.handle
+    if behaviour == "refuses":
+        pair.vehicle._command = lambda msg, now: 4 if msg.command == CMD_SET_MODE else 0
+    else:  # commands vanish: no COMMAND_ACK, no effect
+        pair.vehicle.handle = lambda msg, now: None if msg.get_type() == "COMMAND_LONG" else handle(msg, now)
     pair.run(20.0)
     assert pair.bridge.phase.value == "failed" and "gave up" in pair.bridge.reason
     tries = np.diff(_commands(pair, CMD_SET_MODE))
-    assert tries.max() <= 4.0 + 0.1 and tries[0] < tries[2]
+    assert tries.max() <= 4.0 + 0.1 and tries[0] < tries[2]  # exponential backoff, capped
+
+
+def test_signing_key_files(tmp_path):
+    (tmp_path / "hex").write_text(KEY.hex() + "\n")
+    (tmp_path / "raw").write_bytes(KEY)
+    (tmp_path / "bad").write_text("not a key")
+    assert read_key(tmp_path / "hex") == KEY and read_key(tmp_path / "raw") == KEY
+    with pytest.raises(ValueError, match="64 hex digits"):
+        read_key(tmp_path / "bad")
+
+
+def test_broken_position_estimates_are_not_positions(make_pair):
+    pair = make_pair("px4")
+    pair.run(4.0)
+    before = pair.bridge.telemetry.position.copy()
+    pair.vehicle_mav.local_position_ned_send(0, float("nan"), 0.0, -10.0, 0.0, 0.0, 0.0)
+    (msg,) = pair.down.drain(pair.bridge_mav)
+    pair.bridge.handle(msg, pair.t)
+    np.testing.assert_array_equal(pair.bridge.telemetry.position, before)
+    assert np.all(np.isfinite(pair.bridge.telemetry.position))
 
 
 def test_nan_and_out_of_fence_setpoints(make_pair):
