@@ -11,7 +11,7 @@ setup(
         ("share/" + package_name, ["package.xml"]),
     ],
     install_requires=["numpy>=1.26", "scipy>=1.11", "matplotlib>=3.6", "tqdm>=4.60", "glintguard_common",
-                      "ifds_planner", "shadow_predictor", "dfaa_altitude", "sim_bridge"],
+                      "ifds_planner", "shadow_predictor", "dfaa_altitude", "sim_bridge", "rosbags>=0.10"],
     zip_safe=True,
     maintainer="glintguard developers",
     maintainer_email="dev@glintguard.invalid",

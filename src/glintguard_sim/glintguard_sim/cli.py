@@ -16,6 +16,7 @@ from glintguard_sim import experiments
 from glintguard_sim.campaign import default_workers, summary_markdown
 from glintguard_sim.closed_loop import ALGORITHMS, SimConfig
 from glintguard_sim.fly import FlyConfig, fly
+from glintguard_sim.record import record, replay
 from glintguard_sim.scenario import FAMILIES, generate
 from sim_bridge.serve import serve_vehicle
 from sim_bridge.vehicle_sim import VehicleConfig
@@ -119,6 +120,17 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--engage-timeout", type=float, default=120.0, help="give up engaging after this [s]")
     _signing(p)
 
+    p = sub.add_parser("record", help="a simulated mission as a rosbag2 (MCAP) bag with every topic of the graph")
+    p.add_argument("--scenario", choices=FAMILIES, default="dense")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", type=Path, required=True, help="bag directory (must not exist)")
+    p.add_argument("--no-dfaa", action="store_true")
+
+    p = sub.add_parser("replay", help="feed a bag's recorded inputs to the node cores, write their outputs to a new bag")
+    p.add_argument("bag", type=Path)
+    p.add_argument("--out", type=Path, required=True, help="bag directory (must not exist)")
+    p.add_argument("--no-dfaa", action="store_true")
+
     p = sub.add_parser("dfaa-ablation", help="IFDS+MPC with and without DFAA on the narrow family (Fig. 13)")
     p.add_argument("--scenario", choices=FAMILIES, default="narrow")
     _common(p, 50)
@@ -148,6 +160,12 @@ def main(argv: list[str] | None = None) -> int:
             print(json.dumps(summary, indent=1))
             print(f"wrote {args.out}/trajectory.csv and {args.out}/summary.json")
             return 0 if summary["success"] else 1
+        if args.command in ("record", "replay"):
+            info = (record(generate(args.scenario, args.seed), args.out, cfg) if args.command == "record"
+                    else replay(args.bag, args.out, cfg))
+            print(json.dumps({k: v for k, v in info.items() if not isinstance(v, float) or k == "path_length_m"}))
+            print(f"wrote {args.out}")
+            return 0
         if args.command == "demo":
             summary = experiments.campaign(["dense"], list(range(10)), ALGORITHMS, cfg, args.workers, args.out)
         elif args.command == "campaign":

@@ -166,7 +166,9 @@ def _tracked(tracker: ShadowTracker, detected: ObstacleArrays, horizon_s: float)
     return ObstacleArrays.from_obstacles(tracker.predicted_obstacles(horizon_s))
 
 
-def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None) -> Episode:
+def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None, on_step=None) -> Episode:
+    """One flight. ``on_step(state, perceived, altitude_command, result)`` sees every control
+    step's inputs and outputs (``glintguard record`` writes them to a bag)."""
     cfg = cfg or SimConfig()
     env = cfg.envelope
     planner = make_planner(algorithm, scenario, cfg)
@@ -221,6 +223,8 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
         fallback += result.status.fallback_active
         if dfaa is not None:
             dfaa.on_planner_status(result.status.feasible, result.status.fallback_active)
+        if on_step is not None:
+            on_step(s, perceived, core.altitude, result)
         s = vehicle.step(result.setpoint, env.dt)
         rec[n] = (s.t, *s.position, s.yaw)
         vel.append(s.velocity)

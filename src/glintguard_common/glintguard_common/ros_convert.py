@@ -1,0 +1,191 @@
+"""ROS 2 messages ⇄ glintguard domain types, written once against the messages' field structure.
+
+No ROS import here. Reading needs only attribute access. Building takes
+``types``: a lookup from a full type name ("geometry_msgs/msg/Vector3") to a
+constructor that accepts the fields as keywords and defaults the rest:
+rclpy's generated classes are such constructors (``rclpy_types``), and
+glintguard_sim.bags makes them from a rosbags typestore, so the same code
+writes live topics and rosbag2 files. Frames: map (ENU) and base_link (FLU);
+Odometry's twist is in base_link, as REP-105 says.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Callable
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from glintguard_common.state import AltitudeCommand, Setpoint, UAVState
+from glintguard_common.superellipsoid import ObstacleArrays
+
+TypeLookup = Callable[[str], Callable[..., object]]
+KINDS = ("shadow", "terrain_shadow", "cloud_shadow", "observed_shadow", "glint")  # ShadowObstacle.KIND_* order
+KIND_COLORS = {"shadow": (0.3, 0.3, 0.3), "terrain_shadow": (0.35, 0.25, 0.1), "cloud_shadow": (0.4, 0.4, 0.6),
+               "observed_shadow": (0.1, 0.1, 0.1), "glint": (1.0, 0.9, 0.2)}
+
+
+def rclpy_types(name: str):
+    """The generated class of ``pkg/msg/Name`` (only in a ROS 2 environment)."""
+    pkg, _, cls = name.split("/")
+    return getattr(importlib.import_module(f"{pkg}.msg"), cls)
+
+
+# -- small pieces -------------------------------------------------------------------------
+def to_time(t: float, types: TypeLookup):
+    sec = math.floor(t)
+    return types("builtin_interfaces/msg/Time")(sec=int(sec), nanosec=min(int(round((t - sec) * 1e9)), 999_999_999))
+
+
+def from_time(stamp) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def header(t: float, types: TypeLookup, frame_id: str = "map"):
+    return types("std_msgs/msg/Header")(stamp=to_time(t, types), frame_id=frame_id)
+
+
+def vector3(v, types: TypeLookup):
+    return types("geometry_msgs/msg/Vector3")(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
+def point(v, types: TypeLookup):
+    return types("geometry_msgs/msg/Point")(x=float(v[0]), y=float(v[1]), z=float(v[2]))
+
+
+def xyz(msg) -> np.ndarray:
+    return np.array([msg.x, msg.y, msg.z], dtype=float)
+
+
+def yaw_quaternion(yaw: float, types: TypeLookup):
+    return types("geometry_msgs/msg/Quaternion")(x=0.0, y=0.0, z=math.sin(yaw / 2), w=math.cos(yaw / 2))
+
+
+def quaternion_yaw(q) -> float:
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def pose(position, yaw: float, types: TypeLookup):
+    return types("geometry_msgs/msg/Pose")(position=point(position, types), orientation=yaw_quaternion(yaw, types))
+
+
+def _rotation(q) -> Rotation:
+    n = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w)
+    return Rotation.from_quat([q.x, q.y, q.z, q.w]) if n > 1e-9 else Rotation.identity()
+
+
+# -- odometry ⇄ state ---------------------------------------------------------------------
+def state_to_odometry(state: UAVState, types: TypeLookup, frame_id: str = "map", child: str = "base_link"):
+    """A level attitude at the state's yaw; the twist in base_link."""
+    body_v = Rotation.from_euler("z", state.yaw).inv().apply(state.velocity)
+    return types("nav_msgs/msg/Odometry")(
+        header=header(state.t, types, frame_id), child_frame_id=child,
+        pose=types("geometry_msgs/msg/PoseWithCovariance")(pose=pose(state.position, state.yaw, types),
+                                                          covariance=np.zeros(36)),
+        twist=types("geometry_msgs/msg/TwistWithCovariance")(
+            twist=types("geometry_msgs/msg/Twist")(linear=vector3(body_v, types), angular=vector3((0, 0, 0), types)),
+            covariance=np.zeros(36)))
+
+
+def odometry_to_state(msg) -> UAVState:
+    """Raises ValueError on non-finite values (UAVState validates)."""
+    q = msg.pose.pose.orientation
+    velocity = _rotation(q).apply(xyz(msg.twist.twist.linear))
+    return UAVState(from_time(msg.header.stamp), xyz(msg.pose.pose.position), velocity, quaternion_yaw(q))
+
+
+# -- planner I/O --------------------------------------------------------------------------
+def setpoint_to_msg(sp: Setpoint, types: TypeLookup, frame_id: str = "map"):
+    return types("glintguard_msgs/msg/Setpoint")(header=header(sp.t, types, frame_id), position=point(sp.position, types),
+                                                 velocity=vector3(sp.velocity, types), yaw=float(sp.yaw),
+                                                 yaw_rate=float(sp.yaw_rate))
+
+
+def msg_to_setpoint(msg) -> Setpoint:
+    return Setpoint(from_time(msg.header.stamp), xyz(msg.position), xyz(msg.velocity), msg.yaw, msg.yaw_rate)
+
+
+def altitude_to_msg(cmd: AltitudeCommand, types: TypeLookup):
+    return types("glintguard_msgs/msg/AltitudeCommand")(
+        header=header(cmd.t, types), target_altitude=float(cmd.target_altitude), active=bool(cmd.active),
+        effective_width=float(cmd.effective_width_m), gsd=float(cmd.gsd_m), k_h=float(cmd.k_h),
+        max_rate=float(cmd.max_rate))
+
+
+def msg_to_altitude(msg) -> AltitudeCommand:
+    return AltitudeCommand(from_time(msg.header.stamp), msg.target_altitude, bool(msg.active), msg.effective_width,
+                           msg.gsd, msg.k_h, msg.max_rate)
+
+
+def status_to_msg(status, t: float, types: TypeLookup):
+    """``status``: an ifds_planner PlannerStatus (duck-typed: no planner import here)."""
+    return types("glintguard_msgs/msg/PlannerStatus")(
+        header=header(t, types), mode=status.mode, feasible=bool(status.feasible),
+        fallback_active=bool(status.fallback_active), step_time=float(status.step_time_s),
+        candidates=int(status.candidates), best_cost=float(status.best_cost), message=status.message)
+
+
+def path_to_msg(points: np.ndarray, t: float, dt: float, types: TypeLookup):
+    """nav_msgs/Path of (N, 3) predicted positions, one every ``dt`` from ``t``."""
+    poses = [types("geometry_msgs/msg/PoseStamped")(header=header(t + i * dt, types), pose=pose(p, 0.0, types))
+             for i, p in enumerate(np.asarray(points, dtype=float))]
+    return types("nav_msgs/msg/Path")(header=header(t, types), poses=poses)
+
+
+# -- obstacles ----------------------------------------------------------------------------
+def obstacles_to_msg(obs: ObstacleArrays, t: float, horizon_s: float, types: TypeLookup,
+                     kinds: list[str] | None = None, covariances: np.ndarray | None = None):
+    """ShadowObstacleArray of obstacles described at time ``t``; covariances (K, 3, 3) or NaN."""
+    kinds = kinds or ["shadow"] * len(obs)
+    items = []
+    for k in range(len(obs)):
+        cov = np.full(9, np.nan) if covariances is None else np.asarray(covariances[k], dtype=float).reshape(9)
+        items.append(types("glintguard_msgs/msg/ShadowObstacle")(
+            id=int(obs.ids[k]), kind=KINDS.index(kinds[k]) if kinds[k] in KINDS else 0,
+            pose=pose(obs.center[k], float(obs.yaw[k]), types), semi_axes=vector3(obs.semi_axes[k], types),
+            exponents=vector3(obs.exponents[k], types), expansion=vector3(obs.expansion[k], types),
+            velocity=vector3(obs.velocity[k], types), growth=vector3(obs.growth[k], types), covariance=cov))
+    return types("glintguard_msgs/msg/ShadowObstacleArray")(header=header(t, types), horizon_s=float(horizon_s),
+                                                            obstacles=items)
+
+
+def msg_to_obstacles(msg) -> tuple[ObstacleArrays, float, list[str]]:
+    """(obstacles, the time they are described at, kinds). Invalid entries raise ValueError."""
+    from glintguard_common.superellipsoid import SuperEllipsoid
+
+    out, kinds = [], []
+    for o in msg.obstacles:
+        out.append(SuperEllipsoid(center=xyz(o.pose.position), semi_axes=xyz(o.semi_axes), exponents=xyz(o.exponents),
+                                  yaw=quaternion_yaw(o.pose.orientation), expansion=xyz(o.expansion),
+                                  velocity=xyz(o.velocity), growth=xyz(o.growth), obstacle_id=int(o.id)))
+        kinds.append(KINDS[o.kind] if o.kind < len(KINDS) else "shadow")
+    return ObstacleArrays.from_obstacles(out), from_time(msg.header.stamp), kinds
+
+
+def obstacle_markers(obs: ObstacleArrays, t: float, horizon_s: float, types: TypeLookup,
+                     kinds: list[str] | None = None):
+    """RViz MarkerArray: each obstacle as an ellipsoid (expanded extents) coloured by kind, and a
+    fainter copy where it is predicted at the end of the horizon (namespace "predicted")."""
+    kinds = kinds or ["shadow"] * len(obs)
+    markers = [types("visualization_msgs/msg/Marker")(header=header(t, types), ns="shadows", id=0, action=3)]  # clear
+    for ns, dt, alpha in (("shadows", 0.0, 0.6), ("predicted", horizon_s, 0.2)):
+        centers, axes = obs.at(dt)
+        for k in range(len(obs)):
+            r, g, b = KIND_COLORS.get(kinds[k], KIND_COLORS["shadow"])
+            markers.append(types("visualization_msgs/msg/Marker")(
+                header=header(t, types), ns=ns, id=int(obs.ids[k]), type=2, action=0,  # SPHERE, ADD
+                pose=pose(centers[k], float(obs.yaw[k]), types), scale=vector3(2.0 * axes[k], types),
+                color=types("std_msgs/msg/ColorRGBA")(r=r, g=g, b=b, a=alpha),
+                lifetime=types("builtin_interfaces/msg/Duration")(sec=1, nanosec=0)))
+    return types("visualization_msgs/msg/MarkerArray")(markers=markers)
+
+
+def diagnostics(name: str, level_ok: bool, message: str, values: dict, t: float, types: TypeLookup):
+    """diagnostic_msgs/DiagnosticArray with one status (OK or WARN) and key/value pairs."""
+    cls = types("diagnostic_msgs/msg/DiagnosticStatus")
+    status = cls(
+        level=cls.OK if level_ok else cls.WARN, name=name, message=message, hardware_id="mavlink",
+        values=[types("diagnostic_msgs/msg/KeyValue")(key=str(k), value=str(v)) for k, v in values.items()])
+    return types("diagnostic_msgs/msg/DiagnosticArray")(header=header(t, types), status=[status])

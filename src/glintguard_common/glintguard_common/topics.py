@@ -1,0 +1,48 @@
+"""The node graph's topics, their types and QoS: one table for the nodes, the bags and the docs.
+
+Names are relative (a namespace per UAV), except /diagnostics, which the
+diagnostic aggregator reads. QoS, chosen on purpose:
+
+* telemetry (odometry): sensor data — best effort, volatile, keep last 5: a
+  late sample is worthless, a retransmission only adds latency;
+* commands (setpoint): reliable, volatile, keep last 1: every one counts and
+  only the newest matters;
+* state that late joiners need (obstacles, altitude command, markers):
+  reliable, transient local, keep last 1;
+* reports (path, status, diagnostics): reliable, volatile, keep last 10.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class QosSpec:
+    reliable: bool
+    transient_local: bool
+    depth: int
+
+
+SENSOR = QosSpec(reliable=False, transient_local=False, depth=5)
+COMMAND = QosSpec(reliable=True, transient_local=False, depth=1)
+LATCHED = QosSpec(reliable=True, transient_local=True, depth=1)
+REPORT = QosSpec(reliable=True, transient_local=False, depth=10)
+
+
+@dataclass(frozen=True)
+class Topic:
+    name: str
+    msgtype: str
+    qos: QosSpec
+
+
+ODOM = Topic("uav/odom", "nav_msgs/msg/Odometry", SENSOR)
+OBSTACLES = Topic("shadows/obstacles", "glintguard_msgs/msg/ShadowObstacleArray", LATCHED)
+MARKERS = Topic("shadows/markers", "visualization_msgs/msg/MarkerArray", LATCHED)
+ALTITUDE = Topic("dfaa/altitude_command", "glintguard_msgs/msg/AltitudeCommand", LATCHED)
+SETPOINT = Topic("planner/setpoint", "glintguard_msgs/msg/Setpoint", COMMAND)
+PATH = Topic("planner/predicted_path", "nav_msgs/msg/Path", REPORT)
+STATUS = Topic("planner/status", "glintguard_msgs/msg/PlannerStatus", REPORT)
+DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", REPORT)
+ALL = (ODOM, OBSTACLES, MARKERS, ALTITUDE, SETPOINT, PATH, STATUS, DIAGNOSTICS)

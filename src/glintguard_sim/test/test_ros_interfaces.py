@@ -1,0 +1,132 @@
+"""Our .msg files in the Jazzy typestore, the converters through CDR, and bag record → replay."""
+
+import math
+
+import numpy as np
+import pytest
+from rosbags.typesys import get_types_from_msg
+
+from glintguard_common import ros_convert as rc
+from glintguard_common.state import AltitudeCommand, Setpoint, UAVState
+from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
+from glintguard_common.topics import ALL, OBSTACLES, ODOM, SETPOINT
+from glintguard_sim.bags import bag_qos, msg_dir, read_bag, rosbags_types, typestore
+from glintguard_sim.record import record, replay, setpoints
+from glintguard_sim.scenario import generate
+
+STORE = typestore()
+T = rosbags_types(STORE)
+
+
+def cdr(msg, msgtype):
+    """Serialise and parse back: a field of the wrong type or a missing field fails here."""
+    return STORE.deserialize_cdr(STORE.serialize_cdr(msg, msgtype), msgtype)
+
+
+def test_every_msg_file_is_registered_and_a_broken_one_fails():
+    names = sorted(f.stem for f in msg_dir().glob("*.msg"))
+    assert names == ["AltitudeCommand", "PlannerStatus", "Setpoint", "ShadowObstacle", "ShadowObstacleArray"]
+    for n in names:
+        assert f"glintguard_msgs/msg/{n}" in STORE.types
+    assert STORE.types["glintguard_msgs/msg/ShadowObstacle"].KIND_GLINT == rc.KINDS.index("glint")
+    assert STORE.types["glintguard_msgs/msg/PlannerStatus"].MODE_FALLBACK == "fallback"
+    with pytest.raises(Exception):  # noqa: B017 - rosbags raises its own parse error
+        get_types_from_msg("float64 x\ngeometry_msgs/Vector3 [bad name]\n", "glintguard_msgs/msg/Broken")
+    for topic in ALL:
+        assert topic.msgtype in STORE.types, topic
+
+
+def test_odometry_round_trip_with_the_twist_in_base_link():
+    state = UAVState(12.25, [1.0, 2.0, 80.0], [4.0, 5.0, 0.5], 0.7)
+    msg = cdr(rc.state_to_odometry(state, T), ODOM.msgtype)
+    assert (msg.header.frame_id, msg.child_frame_id) == ("map", "base_link")
+    c, s = math.cos(0.7), math.sin(0.7)  # body = R(−ψ)·world
+    np.testing.assert_allclose(rc.xyz(msg.twist.twist.linear), [c * 4 + s * 5, -s * 4 + c * 5, 0.5])
+    back = rc.odometry_to_state(msg)
+    np.testing.assert_allclose(back.velocity, state.velocity)
+    assert back.t == pytest.approx(12.25) and back.yaw == pytest.approx(0.7)
+    msg.pose.pose.position.x = float("nan")
+    with pytest.raises(ValueError):
+        rc.odometry_to_state(msg)
+
+
+def test_setpoint_altitude_status_path_round_trips():
+    sp = Setpoint(3.5, [1, 2, 90], [9, 1, -2], 0.1, 0.05)
+    back = rc.msg_to_setpoint(cdr(rc.setpoint_to_msg(sp, T), SETPOINT.msgtype))
+    np.testing.assert_allclose(back.position, sp.position) and np.testing.assert_allclose(back.velocity, sp.velocity)
+    assert (back.t, back.yaw, back.yaw_rate) == pytest.approx((3.5, 0.1, 0.05))
+    cmd = AltitudeCommand(4.0, 40.0, True, math.nan, 0.06)
+    back = rc.msg_to_altitude(cdr(rc.altitude_to_msg(cmd, T), "glintguard_msgs/msg/AltitudeCommand"))
+    assert back.active and back.target_altitude == 40.0 and math.isnan(back.effective_width_m)
+    from ifds_planner.plan import PlannerStatus
+
+    st = cdr(rc.status_to_msg(PlannerStatus("fallback", False, True, 0.007, 48, math.inf, "stale"), 4.0, T),
+             "glintguard_msgs/msg/PlannerStatus")
+    assert (st.mode, st.feasible, st.fallback_active, st.candidates, st.message) == ("fallback", False, True, 48,
+                                                                                      "stale")
+    path = cdr(rc.path_to_msg(np.array([[0, 0, 100], [1, 0, 100]]), 4.0, 0.1, T), "nav_msgs/msg/Path")
+    assert len(path.poses) == 2 and rc.from_time(path.poses[1].header.stamp) == pytest.approx(4.1)
+
+
+def test_obstacles_round_trip_with_kinds_and_covariance():
+    obs = ObstacleArrays.from_obstacles([
+        SuperEllipsoid(center=[10, 20, 80], semi_axes=[12, 6, 55], exponents=[2, 1, 2], yaw=0.4,
+                       expansion=[1.5, 2, 1.1], velocity=[1, -0.5, 0], growth=[0.1, 0, 0], obstacle_id=7),
+        SuperEllipsoid(center=[-5, 0, 80], semi_axes=[3, 3, 55], obstacle_id=9)])
+    cov = np.stack((np.diag([1.0, 2.0, 3.0]), np.eye(3)))
+    msg = cdr(rc.obstacles_to_msg(obs, 5.0, 2.0, T, ["cloud_shadow", "glint"], cov), OBSTACLES.msgtype)
+    back, stamp, kinds = rc.msg_to_obstacles(msg)
+    assert stamp == 5.0 and kinds == ["cloud_shadow", "glint"] and msg.horizon_s == 2.0
+    for f in ("center", "semi_axes", "exponents", "expansion", "velocity", "growth"):
+        np.testing.assert_allclose(getattr(back, f), getattr(obs, f), err_msg=f)
+    np.testing.assert_allclose(np.cos(back.yaw - obs.yaw), 1.0)
+    np.testing.assert_array_equal(back.ids, [7, 9])
+    np.testing.assert_allclose(np.asarray(msg.obstacles[0].covariance).reshape(3, 3), cov[0])
+    markers = cdr(rc.obstacle_markers(obs, 5.0, 2.0, T, kinds), "visualization_msgs/msg/MarkerArray")
+    assert [m.ns for m in markers.markers].count("predicted") == 2
+    assert markers.markers[1].scale.x == pytest.approx(2 * 12 * 1.5)  # the expanded extent
+    diag = cdr(rc.diagnostics("bridge", False, "link lost", {"armed": True}, 1.0, T),
+               "diagnostic_msgs/msg/DiagnosticArray")
+    assert diag.status[0].level == 1 and diag.status[0].values[0].value == "True"
+
+
+def test_unknown_fields_are_refused():
+    with pytest.raises(TypeError, match="no field"):
+        T("glintguard_msgs/msg/Setpoint")(yaw_acceleration=1.0)
+
+
+@pytest.fixture(scope="module")
+def bags(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bags")
+    info = record(generate("dense", 3), root / "rec")
+    out = replay(root / "rec", root / "rep")
+    return root / "rec", root / "rep", info, out
+
+
+def test_record_writes_every_topic_with_its_qos(bags):
+    rec, _, info, _ = bags
+    assert info["success"]
+    topics = {topic for topic, _, _ in read_bag(rec)}
+    assert topics == {"uav/odom", "shadows/obstacles", "shadows/markers", "dfaa/altitude_command",
+                      "planner/setpoint", "planner/predicted_path", "planner/status"}
+    qos = bag_qos(rec)
+    assert qos["uav/odom"][0].reliability.name == "BEST_EFFORT"
+    assert qos["shadows/obstacles"][0].durability.name == "TRANSIENT_LOCAL"
+    assert qos["planner/setpoint"][0].reliability.name == "RELIABLE" and qos["planner/setpoint"][0].depth == 1
+    with pytest.raises(FileExistsError):
+        record(generate("dense", 3), rec)
+
+
+def test_replay_reproduces_the_setpoints_at_10_hz_collision_free(bags):
+    rec, rep, _, out = bags
+    a, b = setpoints(rec), setpoints(rep)
+    assert out["dropped_messages"] == 0 and len(b) == len(a) > 100
+    np.testing.assert_allclose(b, a, atol=1e-9)  # the cores are deterministic given their inputs
+    assert np.all(np.isfinite(b))
+    np.testing.assert_allclose(np.diff(b[:, 0]), 0.1, atol=1e-6)  # one setpoint per 10 Hz tick
+    # every replayed setpoint lies outside every recorded obstacle at that time (λ = 1)
+    recorded = {round(t, 6): m for topic, t, m in read_bag(rec) if topic == OBSTACLES.name}
+    for row in b:
+        obs, stamp, _ = rc.msg_to_obstacles(recorded[round(row[0], 6)])
+        if len(obs):
+            assert gamma(row[1:4], obs, t=0.1).min() > 1.0
