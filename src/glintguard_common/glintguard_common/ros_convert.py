@@ -98,9 +98,9 @@ def odometry_to_state(msg) -> UAVState:
 
 # -- planner I/O --------------------------------------------------------------------------
 def setpoint_to_msg(sp: Setpoint, types: TypeLookup, frame_id: str = "map"):
-    return types("glintguard_msgs/msg/Setpoint")(header=header(sp.t, types, frame_id), position=point(sp.position, types),
-                                                 velocity=vector3(sp.velocity, types), yaw=float(sp.yaw),
-                                                 yaw_rate=float(sp.yaw_rate))
+    return types("glintguard_msgs/msg/Setpoint")(
+        header=header(sp.t, types, frame_id), position=point(sp.position, types),
+        velocity=vector3(sp.velocity, types), yaw=float(sp.yaw), yaw_rate=float(sp.yaw_rate))
 
 
 def msg_to_setpoint(msg) -> Setpoint:

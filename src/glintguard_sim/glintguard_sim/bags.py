@@ -71,7 +71,8 @@ class _Constructor:
         unknown = set(fields) - {n for n, _ in self.store.fielddefs[self.name][1]}
         if unknown:
             raise TypeError(f"{self.name} has no field(s) {sorted(unknown)}")
-        values = {n: fields[n] if n in fields else _default(self.store, d) for n, d in self.store.fielddefs[self.name][1]}
+        defs = self.store.fielddefs[self.name][1]
+        values = {n: fields[n] if n in fields else _default(self.store, d) for n, d in defs}
         return self.cls(**values)
 
     def __getattr__(self, attr: str):

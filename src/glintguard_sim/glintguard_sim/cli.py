@@ -126,7 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, help="bag directory (must not exist)")
     p.add_argument("--no-dfaa", action="store_true")
 
-    p = sub.add_parser("replay", help="feed a bag's recorded inputs to the node cores, write their outputs to a new bag")
+    p = sub.add_parser("replay", help="the node cores on a bag's recorded inputs; their outputs to a new bag")
     p.add_argument("bag", type=Path)
     p.add_argument("--out", type=Path, required=True, help="bag directory (must not exist)")
     p.add_argument("--no-dfaa", action="store_true")

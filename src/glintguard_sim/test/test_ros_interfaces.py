@@ -28,7 +28,7 @@ def test_every_msg_file_is_registered_and_a_broken_one_fails():
     assert names == ["AltitudeCommand", "PlannerStatus", "Setpoint", "ShadowObstacle", "ShadowObstacleArray"]
     for n in names:
         assert f"glintguard_msgs/msg/{n}" in STORE.types
-    assert STORE.types["glintguard_msgs/msg/ShadowObstacle"].KIND_GLINT == rc.KINDS.index("glint")
+    assert rc.KINDS.index("glint") == STORE.types["glintguard_msgs/msg/ShadowObstacle"].KIND_GLINT
     assert STORE.types["glintguard_msgs/msg/PlannerStatus"].MODE_FALLBACK == "fallback"
     with pytest.raises(Exception):  # noqa: B017 - rosbags raises its own parse error
         get_types_from_msg("float64 x\ngeometry_msgs/Vector3 [bad name]\n", "glintguard_msgs/msg/Broken")
