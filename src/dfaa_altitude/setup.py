@@ -17,5 +17,5 @@ setup(
     maintainer_email="dev@glintguard.invalid",
     description="DFAA: camera footprint, effective observable width and the altitude guidance law.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": ["dfaa_altitude_node = dfaa_altitude.node:main"]},
 )

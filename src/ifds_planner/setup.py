@@ -16,5 +16,5 @@ setup(
     maintainer_email="dev@glintguard.invalid",
     description="IFDS + MPC planner with PID and IFDS-only baselines.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": ["ifds_planner_node = ifds_planner.node:main"]},
 )

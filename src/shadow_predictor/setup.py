@@ -17,5 +17,5 @@ setup(
     maintainer_email="dev@glintguard.invalid",
     description="Shadows and glint on the water turned into tracked, predicted super-ellipsoid obstacles.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": ["shadow_predictor_node = shadow_predictor.node:main"]},
 )

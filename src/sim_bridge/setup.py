@@ -17,5 +17,5 @@ setup(
     maintainer_email="dev@glintguard.invalid",
     description="MAVLink bridge (pymavlink) to PX4 and ArduPilot, and a MAVLink vehicle simulator.",
     license="Apache-2.0",
-    entry_points={"console_scripts": []},
+    entry_points={"console_scripts": ["sim_bridge_node = sim_bridge.node:main"]},
 )

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 from dfaa_altitude.guidance import AltitudeGuidance, DfaaConfig
 from dfaa_altitude.width import InvalidMask, WidthConfig, WidthResult, effective_width
-from glintguard_common.camera import Camera
+from glintguard_common.camera import CAMERAS, Camera
 from glintguard_common.river import River
 from glintguard_common.state import AltitudeCommand, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays
@@ -54,6 +54,11 @@ class DfaaCore:
     def on_planner_status(self, feasible: bool, fallback_active: bool) -> None:
         self.planner_safe = bool(feasible and not fallback_active)
 
+    def retune(self, config: DfaaCoreConfig) -> None:
+        """New thresholds and look-ahead from the next tick; the trigger state is kept."""
+        self.config = config
+        self.guidance.config = config.guidance
+
     def tick(self, now: float) -> AltitudeCommand | None:
         state = self.state
         if state is None:
@@ -69,3 +74,21 @@ class DfaaCore:
         if altitude <= 0:
             return self.guidance.command(now, self.last_width.w_eff)
         return self.guidance.update(now, self.last_width.w_eff, altitude, safe)
+
+
+@dataclass(frozen=True)
+class DfaaNodeConfig:
+    """The DFAA node's parameters (glintguard_bringup/config/dfaa_altitude.yaml)."""
+
+    mission_file: str = ""  # mission JSON with the river
+    camera: str = "paper"  # a glintguard_common.camera preset
+    rate_hz: float = 10.0
+    core: DfaaCoreConfig = field(default_factory=DfaaCoreConfig)
+
+    def __post_init__(self) -> None:
+        if self.camera not in CAMERAS:
+            raise ValueError(f"unknown camera {self.camera!r}; choose from {sorted(CAMERAS)}")
+
+
+def build_dfaa_core(cfg: DfaaNodeConfig, river: River | None = None) -> DfaaCore:
+    return DfaaCore(river or River.from_mission(cfg.mission_file), CAMERAS[cfg.camera], cfg.core)

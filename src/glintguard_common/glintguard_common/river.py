@@ -7,8 +7,10 @@ is every point with |e| ≤ half-width(s).
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from functools import cached_property
+from pathlib import Path
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -41,6 +43,15 @@ class River:
             raise ValueError("centerline has repeated vertices")
         object.__setattr__(self, "centerline", c)
         object.__setattr__(self, "half_width", w)
+
+    @classmethod
+    def from_mission(cls, path: str | Path) -> River:
+        """The river of a mission file (the scenario JSON ``glintguard scenario`` writes)."""
+        try:
+            data = json.loads(Path(path).read_text())["river"]
+            return cls(np.array(data["centerline"], dtype=float), np.array(data["half_width"], dtype=float))
+        except (OSError, KeyError, TypeError, json.JSONDecodeError) as err:
+            raise ValueError(f"{path}: not a mission file with a river ({err})") from err
 
     @cached_property
     def arc_length(self) -> np.ndarray:

@@ -182,6 +182,17 @@ def obstacle_markers(obs: ObstacleArrays, t: float, horizon_s: float, types: Typ
     return types("visualization_msgs/msg/MarkerArray")(markers=markers)
 
 
+def occupancy_to_mask(msg) -> tuple[np.ndarray, tuple[float, float], float]:
+    """nav_msgs/OccupancyGrid → (bool mask (rows northward), south-west origin, cell): occupied = shadow
+    (value ≥ 50; unknown −1 is not). Only unrotated grids are accepted (ValueError otherwise)."""
+    info = msg.info
+    q = info.origin.orientation
+    if abs(quaternion_yaw(q)) > 1e-6 or info.width == 0 or info.height == 0 or not info.resolution > 0:
+        raise ValueError("observed mask must be a non-empty, unrotated occupancy grid")
+    data = np.asarray(msg.data, dtype=np.int16).reshape(info.height, info.width)
+    return data >= 50, (float(info.origin.position.x), float(info.origin.position.y)), float(info.resolution)
+
+
 def diagnostics(name: str, level_ok: bool, message: str, values: dict, t: float, types: TypeLookup):
     """diagnostic_msgs/DiagnosticArray with one status (OK or WARN) and key/value pairs."""
     cls = types("diagnostic_msgs/msg/DiagnosticStatus")

@@ -45,4 +45,5 @@ SETPOINT = Topic("planner/setpoint", "glintguard_msgs/msg/Setpoint", COMMAND)
 PATH = Topic("planner/predicted_path", "nav_msgs/msg/Path", REPORT)
 STATUS = Topic("planner/status", "glintguard_msgs/msg/PlannerStatus", REPORT)
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", REPORT)
-ALL = (ODOM, OBSTACLES, MARKERS, ALTITUDE, SETPOINT, PATH, STATUS, DIAGNOSTICS)
+OBSERVED_MASK = Topic("shadows/observed_mask", "nav_msgs/msg/OccupancyGrid", SENSOR)  # from a camera detector
+ALL = (ODOM, OBSTACLES, MARKERS, ALTITUDE, SETPOINT, PATH, STATUS, DIAGNOSTICS, OBSERVED_MASK)

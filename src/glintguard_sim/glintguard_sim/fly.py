@@ -31,7 +31,7 @@ from glintguard_sim.closed_loop import SimConfig, make_planner
 from glintguard_sim.scenario import Scenario
 from ifds_planner.core import CoreConfig, PlannerCore
 from sim_bridge.bridge import BridgeConfig, BridgeCore, Phase
-from sim_bridge.link import open_link, receive_all
+from sim_bridge.runtime import BridgeNodeConfig, BridgeRuntime
 from sim_bridge.safety import Geofence
 
 
@@ -61,13 +61,14 @@ def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = N
     env = sim.envelope
     out.mkdir(parents=True, exist_ok=True)
     origin = np.array([*scenario.start[:2], 0.0])
-    conn = open_link(cfg.connect, cfg.system_id, cfg.component_id, key_file=cfg.key_file,
-                     allow_unsigned=cfg.allow_unsigned)
+    bridge_cfg = BridgeConfig(autopilot=cfg.autopilot, allow_arming=cfg.allow_arming,
+                              takeoff_altitude_m=scenario.survey_altitude, ready_timeout_s=cfg.engage_timeout_s,
+                              geofence=_geofence(scenario, origin, sim))
+    runtime = BridgeRuntime(BridgeNodeConfig(cfg.connect, system_id=cfg.system_id, component_id=cfg.component_id,
+                                             key_file=str(cfg.key_file or ""), allow_unsigned=cfg.allow_unsigned,
+                                             bridge=bridge_cfg), log=log)
+    bridge = runtime.core
     t0 = time.monotonic()
-    bridge = BridgeCore(conn.mav, BridgeConfig(autopilot=cfg.autopilot, allow_arming=cfg.allow_arming,
-                                               takeoff_altitude_m=scenario.survey_altitude,
-                                               ready_timeout_s=cfg.engage_timeout_s,
-                                               geofence=_geofence(scenario, origin, sim)), log=log)
     core = PlannerCore(make_planner("ifds_mpc", scenario, sim), env, CoreConfig(safety_margin_m=sim.safety_margin_m))
     dfaa = DfaaCore(scenario.river, CAMERAS[sim.camera], sim.dfaa_config) if cfg.dfaa else None
     truth = scenario.obstacle_arrays()
@@ -78,9 +79,7 @@ def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = N
     try:
         while True:
             now = time.monotonic() - t0
-            for msg in receive_all(conn):
-                bridge.handle(msg, now)
-            status = bridge.step(now)
+            status = runtime.poll(now)
             if bridge.sent > sent_before and status.phase == Phase.COMMANDING:
                 sends.append(now)
             sent_before = bridge.sent
@@ -120,7 +119,7 @@ def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = N
                 bridge.set_setpoint(Setpoint(now, sp.position - origin, sp.velocity, sp.yaw), now)
             time.sleep(0.002)
     finally:
-        conn.close()
+        runtime.close()
     return _summarise(scenario, bridge, rows, sends, stop_at, hold_at, out, now)
 
 

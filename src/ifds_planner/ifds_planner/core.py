@@ -13,13 +13,16 @@ Safe fallbacks, never an exception out of ``tick`` and never a NaN setpoint:
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from glintguard_common.river import River
 from glintguard_common.state import AltitudeCommand, FlightEnvelope, Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays
+from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.plan import Planner, PlannerStatus, PlanResult
+from ifds_planner.reference import CenterlineField
 
 
 @dataclass(frozen=True)
@@ -87,3 +90,23 @@ class PlannerCore:
         pos = np.array([*state.position[:2], self.envelope.clamp_altitude(float(state.position[2]))])
         sp = Setpoint(now + self.envelope.dt, pos, np.zeros(3), state.yaw)
         return PlanResult(sp, PlannerStatus("hold", False, True, 0.0, 0, math.inf, why), pos[None])
+
+
+@dataclass(frozen=True)
+class PlannerNodeConfig:
+    """The planner node's parameters (glintguard_bringup/config/ifds_planner.yaml)."""
+
+    mission_file: str = ""  # mission JSON with the river (``glintguard scenario`` writes one)
+    survey_altitude: float = 100.0
+    rate_hz: float = 10.0
+    envelope: FlightEnvelope = field(default_factory=FlightEnvelope)
+    mpc: MPCConfig = field(default_factory=MPCConfig)
+    core: CoreConfig = field(default_factory=CoreConfig)
+
+
+def build_planner_core(cfg: PlannerNodeConfig, river: River | None = None) -> PlannerCore:
+    """IFDS+MPC over the mission's river (or ``river``), in its node core."""
+    river = river or River.from_mission(cfg.mission_file)
+    env = cfg.envelope
+    field_ = CenterlineField(river, env.cruise_speed, env.clamp_altitude(cfg.survey_altitude))
+    return PlannerCore(IfdsMpcPlanner(field_, env, cfg.mpc), env, cfg.core)

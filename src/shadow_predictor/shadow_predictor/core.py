@@ -14,10 +14,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
+from glintguard_common.river import River
 from glintguard_common.superellipsoid import SuperEllipsoid
 from shadow_predictor.ellipsoids import ExtractionConfig, classify, extract_obstacles
 from shadow_predictor.raster import Raster
-from shadow_predictor.shadows import Cloud, ShadowField, cast_shadows, cloud_shadows, shadows_on_water
+from shadow_predictor.shadows import Cloud, ShadowField, cast_shadows, cloud_shadows, shadows_on_water, water_mask
 from shadow_predictor.sun import SunPosition
 from shadow_predictor.tracking import ShadowTracker, TrackedObstacle, TrackerConfig
 
@@ -79,3 +82,47 @@ class ShadowPredictorCore:
         kinds = classify({k: shadows_on_water(self.water, v).mask for k, v in sources.items()}, detections)
         self.tracker.step(detections, kinds)
         return PredictorOutput(t, self.tracker.predicted_tracks(self.config.horizon_s), False, shadow)
+
+
+@dataclass(frozen=True)
+class PredictorNodeConfig:
+    """The shadow-predictor node's parameters (glintguard_bringup/config/shadow_predictor.yaml)."""
+
+    mission_file: str = ""  # mission JSON with the river
+    dsm_file: str = ""  # DSM: a GeoTIFF (with rasterio) or .npz with data, origin, cell; "" = no terrain
+    latitude: float = 30.5  # of the survey site [deg]
+    longitude: float = 114.3
+    site_altitude_m: float = 20.0
+    grid_cell_m: float = 2.0  # the water grid, when no DSM gives one
+    rate_hz: float = 5.0
+    time_offset_s: float = 0.0  # added to the node's clock to get the UTC instant of the sun (sim time)
+    predictor: PredictorConfig = field(default_factory=lambda: PredictorConfig(tracker=TrackerConfig(dt=0.2)))
+
+    def __post_init__(self) -> None:
+        if abs(self.predictor.tracker.dt * self.rate_hz - 1.0) > 1e-6:
+            raise ValueError("predictor.tracker.dt must be 1 / rate_hz (the EKF's time step is the node's period)")
+        if not (-90 <= self.latitude <= 90 and -180 <= self.longitude <= 180):
+            raise ValueError("latitude/longitude out of range")
+        if self.grid_cell_m <= 0 or self.rate_hz <= 0:
+            raise ValueError("grid_cell_m and rate_hz must be positive")
+
+
+def load_dsm(path: str) -> Raster:
+    if path.endswith((".tif", ".tiff")):
+        return Raster.from_geotiff(path)
+    with np.load(path) as npz:
+        return Raster(np.asarray(npz["data"], dtype=float), tuple(np.asarray(npz["origin"], dtype=float)),
+                      float(npz["cell"]))
+
+
+def build_predictor_core(cfg: PredictorNodeConfig, river: River | None = None) -> ShadowPredictorCore:
+    """The water grid is the DSM's when there is one, else the river's bounding box (150 m margin)."""
+    river = river or River.from_mission(cfg.mission_file)
+    dsm = load_dsm(cfg.dsm_file) if cfg.dsm_file else None
+    if dsm is None:
+        lo = river.centerline.min(axis=0) - 150.0
+        n = np.ceil((river.centerline.max(axis=0) + 150.0 - lo) / cfg.grid_cell_m).astype(int)
+        grid = Raster(np.zeros((n[1], n[0])), (float(lo[0]), float(lo[1])), cfg.grid_cell_m)
+    else:
+        grid = dsm
+    return ShadowPredictorCore(water_mask(grid, river), dsm, cfg.predictor)

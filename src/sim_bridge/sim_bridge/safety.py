@@ -29,15 +29,15 @@ class Geofence:
     min_altitude: float = 0.0
     max_altitude: float = 120.0
     max_speed: float = 12.0
-    polygon: tuple[tuple[float, float], ...] = ()
+    polygon: tuple[float, ...] = ()  # x0, y0, x1, y1, ... (a flat list, as a ROS parameter); () = box only
 
     def __post_init__(self) -> None:
         if not (self.x_min < self.x_max and self.y_min < self.y_max and self.min_altitude < self.max_altitude):
             raise ValueError("geofence bounds must be ordered (min < max)")
         if self.max_speed <= 0:
             raise ValueError("max_speed must be positive")
-        if self.polygon and len(self.polygon) < 3:
-            raise ValueError("a geofence polygon needs at least 3 vertices")
+        if self.polygon and (len(self.polygon) < 6 or len(self.polygon) % 2):
+            raise ValueError("a geofence polygon needs x, y pairs for at least 3 vertices")
 
 
 def _nearest_on_polygon(poly: np.ndarray, p: np.ndarray) -> np.ndarray:
@@ -67,7 +67,7 @@ def check_setpoint(position, velocity, yaw: float, yaw_rate: float, t: float, fe
     clamped[0] = min(max(clamped[0], fence.x_min), fence.x_max)
     clamped[1] = min(max(clamped[1], fence.y_min), fence.y_max)
     if fence.polygon:
-        poly = np.asarray(fence.polygon, dtype=float)
+        poly = np.asarray(fence.polygon, dtype=float).reshape(-1, 2)
         if not PolygonPath(poly).contains_point(clamped[:2]):
             clamped[:2] = _nearest_on_polygon(poly, clamped[:2])
     clamped[2] = min(max(clamped[2], fence.min_altitude), fence.max_altitude)

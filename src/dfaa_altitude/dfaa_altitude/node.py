@@ -1,0 +1,75 @@
+"""ROS 2 glue of the DFAA core (the only rclpy import of dfaa_altitude).
+
+Subscribes uav/odom, shadows/obstacles, planner/status; publishes
+dfaa/altitude_command (transient local: a late planner gets the last one) from
+a timer at rate_hz. Parameters: dfaa_altitude.core.DfaaNodeConfig.
+"""
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy import qos
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from dfaa_altitude.core import DfaaNodeConfig, build_dfaa_core
+from glintguard_common import node_params, topics
+from glintguard_common import ros_convert as rc
+
+DYNAMIC = ("core.guidance.threshold_m", "core.guidance.hysteresis_m", "core.guidance.release_delay_s",
+           "core.guidance.fill", "core.width.")
+
+
+class DfaaNode(Node):
+    def __init__(self) -> None:
+        super().__init__("dfaa_altitude")
+        self.config = node_params.declare(self, DfaaNodeConfig(), ParameterDescriptor, FloatingPointRange,
+                                          IntegerRange, rclpy.Parameter.Type, DYNAMIC)
+        self.core = build_dfaa_core(self.config)
+        self.pub = self.create_publisher(rc.rclpy_types(topics.ALTITUDE.msgtype), topics.ALTITUDE.name,
+                                         node_params.qos_profile(topics.ALTITUDE.qos, qos))
+        for t, handler in ((topics.ODOM, self.on_odom), (topics.OBSTACLES, self.on_obstacles),
+                           (topics.STATUS, self.on_status)):
+            self.create_subscription(rc.rclpy_types(t.msgtype), t.name, handler, node_params.qos_profile(t.qos, qos))
+        self.add_on_set_parameters_callback(self.on_parameters)
+        self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
+
+    def on_odom(self, msg) -> None:
+        try:
+            self.core.on_state(rc.odometry_to_state(msg))
+        except ValueError as err:
+            self.get_logger().warning(f"odometry dropped: {err}", throttle_duration_sec=1.0)
+
+    def on_obstacles(self, msg) -> None:
+        try:
+            obstacles, stamp, _ = rc.msg_to_obstacles(msg)
+            self.core.on_obstacles(obstacles, stamp)
+        except ValueError as err:
+            self.get_logger().warning(f"obstacles dropped: {err}", throttle_duration_sec=1.0)
+
+    def on_status(self, msg) -> None:
+        self.core.on_planner_status(msg.feasible, msg.fallback_active)
+
+    def on_timer(self) -> None:
+        command = self.core.tick(self.get_clock().now().nanoseconds * 1e-9)  # never raises
+        if command is not None:
+            self.pub.publish(rc.altitude_to_msg(command, rc.rclpy_types))
+
+    def on_parameters(self, params) -> SetParametersResult:
+        config, why = node_params.update(self.config, {p.name: p.value for p in params}, DYNAMIC)
+        if config is None:
+            return SetParametersResult(successful=False, reason=why)
+        self.config = config
+        self.core.retune(config.core)
+        return SetParametersResult(successful=True)
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args)
+    node = DfaaNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,36 @@
+# MAVLink bridge (sim_bridge.runtime.BridgeNodeConfig). All read-only at run time.
+# connection_url: udpin:0.0.0.0:14540 for PX4 SITL, udpin:0.0.0.0:14551 for ArduPilot SITL via MAVProxy --out.
+# The same file feeds `ros2 launch glintguard_bringup glintguard.launch.py` and the ROS-free cores
+# (glintguard_common.params.load_node_params). Unknown or out-of-range parameters are errors.
+sim_bridge:
+  ros__parameters:
+    connection_url: udpin:0.0.0.0:14540
+    baud: 57600
+    system_id: 1
+    component_id: 191
+    key_file: ''
+    allow_unsigned: false
+    loop_hz: 100.0
+    bridge:
+      autopilot: auto
+      stream_hz: 20.0
+      heartbeat_hz: 1.0
+      prestream_s: 1.5
+      setpoint_timeout_s: 0.5
+      hold_mode_timeout_s: 3.0
+      link_timeout_s: 3.0
+      ack_timeout_s: 1.0
+      max_backoff_s: 4.0
+      ready_timeout_s: 120.0
+      allow_arming: false
+      takeoff_altitude_m: 100.0
+      takeoff_tolerance_m: 2.0
+      geofence:
+        x_min: -.inf
+        x_max: .inf
+        y_min: -.inf
+        y_max: .inf
+        min_altitude: 0.0
+        max_altitude: 120.0
+        max_speed: 12.0
+        polygon: []

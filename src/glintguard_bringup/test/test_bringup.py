@@ -1,0 +1,85 @@
+"""Parameter YAML, parameter rules, launch file and packaging of the node suite (no rclpy needed)."""
+
+import ast
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from dfaa_altitude.core import DfaaNodeConfig
+from glintguard_common import node_params
+from glintguard_common.params import from_params, load_node_params, to_params
+from ifds_planner.core import PlannerNodeConfig
+from shadow_predictor.core import PredictorNodeConfig
+from sim_bridge.runtime import BridgeNodeConfig
+
+BRINGUP = Path(__file__).resolve().parents[1]
+SRC = BRINGUP.parent
+CONFIGS = {"ifds_planner": PlannerNodeConfig, "dfaa_altitude": DfaaNodeConfig, "sim_bridge": BridgeNodeConfig,
+           "shadow_predictor": PredictorNodeConfig}
+
+
+@pytest.mark.parametrize("node, cls", CONFIGS.items())
+def test_each_yaml_is_complete_and_loads_into_its_config(node, cls):
+    params = load_node_params(BRINGUP / "config" / f"{node}.yaml", node)
+    assert set(params) == set(to_params(cls()))  # every parameter written down, nothing unknown
+    assert from_params(cls, params) == cls()  # the shipped values are the documented defaults
+
+
+def test_parameter_rules():
+    cfg = PlannerNodeConfig()
+    by_name = {s.name: s for s in node_params.specs(cfg, ("mpc.",))}
+    assert by_name["envelope.max_altitude"].read_only and not by_name["mpc.w_switch"].read_only
+    assert by_name["mpc.horizon"].range == (1, 200)
+    new, why = node_params.update(cfg, {"mpc.w_switch": 3.0}, ("mpc.",))
+    assert why == "" and new.mpc.w_switch == 3.0
+    assert node_params.update(cfg, {"envelope.max_altitude": 500.0}, ("mpc.",))[0] is None  # flight-critical
+    new, why = node_params.update(cfg, {"mpc.horizon": 0}, ("mpc.",))
+    assert new is None and "horizon" in why
+    new, why = node_params.update(cfg, {"mpc.nonsense": 1.0}, ("mpc.",))
+    assert new is None and "unknown" in why
+    with pytest.raises(ValueError, match="tracker.dt"):
+        from_params(PredictorNodeConfig, {"rate_hz": 10.0})
+
+
+def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
+    for pkg in CONFIGS:
+        for f in (SRC / pkg / pkg).glob("*.py"):
+            imports_rclpy = re.search(r"^\s*(import rclpy|from rclpy)", f.read_text(), re.M)
+            assert bool(imports_rclpy) == (f.name == "node.py"), f
+        assert f'"{pkg}_node = {pkg}.node:main"' in (SRC / pkg / "setup.py").read_text()
+    launch = (BRINGUP / "launch" / "glintguard.launch.py").read_text()
+    tree = ast.parse(launch)
+    nodes = next(n.value for n in ast.walk(tree) if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES")
+    assert {(e.elts[0].value, e.elts[1].value) for e in nodes.elts} == {(p, f"{p}_node") for p in CONFIGS}
+    for arg in ("autopilot", "connection_url", "namespace", "use_sim_time", "config_dir", "mission_file"):
+        assert f'"{arg}"' in launch
+
+
+def test_versions_agree_between_setup_py_and_package_xml():
+    for pkg in [p.name for p in SRC.iterdir() if (p / "package.xml").exists()]:
+        xml = re.search(r"<version>(.*)</version>", (SRC / pkg / "package.xml").read_text()).group(1)
+        setup = SRC / pkg / "setup.py"
+        if setup.exists():
+            assert re.search(r'version="([^"]+)"', setup.read_text()).group(1) == xml, pkg
+
+
+@pytest.mark.skipif(shutil.which("colcon") is None and not (Path(sys.executable).parent / "colcon").exists(),
+                    reason="colcon is not installed (pip install colcon-common-extensions)")
+def test_colcon_builds_the_python_packages_with_ros2_run_entry_points(tmp_path):
+    colcon = shutil.which("colcon") or str(Path(sys.executable).parent / "colcon")
+    ws = SRC.parent / "ros2_ws"
+    run = subprocess.run([colcon, "--log-base", str(tmp_path / "log"), "build", "--base-paths", str(ws / "src"),
+                          "--build-base", str(tmp_path / "build"), "--install-base", str(tmp_path / "install"),
+                          "--packages-ignore", "glintguard_msgs", "--event-handlers", "console_direct-"],
+                         capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
+    install = tmp_path / "install"
+    for pkg in CONFIGS:
+        assert (install / pkg / "lib" / pkg / f"{pkg}_node").exists(), pkg  # where `ros2 run` looks
+    share = install / "glintguard_bringup" / "share" / "glintguard_bringup"
+    assert (share / "launch" / "glintguard.launch.py").exists() and (share / "rviz" / "glintguard.rviz").exists()
+    assert {p.stem for p in (share / "config").glob("*.yaml")} == set(CONFIGS)

@@ -1,0 +1,85 @@
+"""What every node does with its parameters, without importing ROS.
+
+The rclpy glue (each package's node.py) passes in rclpy's classes; this module
+holds the logic, tested here:
+
+* ``specs``: a node's config dataclass flattened to ROS parameter names
+  (``mpc.horizon``), each with its default, a read-only flag (flight-critical
+  unless its name starts with one of the node's dynamic prefixes) and a range;
+* ``declare``: declares them on a node with descriptors, returns the config
+  built from the values the node got (YAML overrides), unknown or bad values
+  being errors;
+* ``update``: validates a run-time change by rebuilding the config — refused
+  if read-only or invalid, with the reason;
+* ``qos_profile``: a glintguard_common.topics QoS as an rclpy QoSProfile.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, TypeVar
+
+from glintguard_common.params import from_params, to_params
+from glintguard_common.topics import QosSpec
+
+T = TypeVar("T")
+
+# descriptor ranges for the leaves that have natural bounds (the dataclasses check the rest)
+RANGES = {"rate_hz": (1.0, 200.0), "cruise_speed": (0.1, 30.0), "max_speed": (0.1, 30.0),
+          "min_altitude": (0.0, 500.0), "max_altitude": (1.0, 500.0), "horizon": (1, 200),
+          "threshold_m": (1.0, 500.0), "stream_hz": (2.0, 200.0), "safety_margin_m": (0.0, 100.0)}
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    name: str
+    default: Any
+    read_only: bool
+    range: tuple | None
+
+
+def specs(config: Any, dynamic: tuple[str, ...] = ()) -> list[ParamSpec]:
+    return [ParamSpec(name, value, not name.startswith(dynamic) if dynamic else True,
+                      RANGES.get(name.split(".")[-1]) if isinstance(value, (int, float)) and not isinstance(value, bool)
+                      else None)
+            for name, value in to_params(config).items()]
+
+
+def declare(node, config: T, descriptor_cls, float_range_cls, int_range_cls, type_cls,
+            dynamic: tuple[str, ...] = ()) -> T:
+    """Declare ``config``'s parameters on ``node``; the config the node was given. ``type_cls`` is
+    rclpy.Parameter.Type: an empty list default is declared as a typed double array."""
+    values = {}
+    for s in specs(config, dynamic):
+        desc = descriptor_cls(description=f"{type(config).__name__}.{s.name} (docs/parameters.md)",
+                              read_only=s.read_only)
+        if s.range is not None and isinstance(s.default, float):
+            desc.floating_point_range = [float_range_cls(from_value=float(s.range[0]), to_value=float(s.range[1]))]
+        elif s.range is not None:
+            desc.integer_range = [int_range_cls(from_value=int(s.range[0]), to_value=int(s.range[1]), step=1)]
+        if s.default == ():
+            value = node.declare_parameter(s.name, type_cls.DOUBLE_ARRAY, desc).value
+            values[s.name] = list(value) if value is not None else []
+            continue
+        default = list(s.default) if isinstance(s.default, tuple) else s.default
+        values[s.name] = node.declare_parameter(s.name, default, desc).value
+    return from_params(type(config), values)
+
+
+def update(config: T, changes: dict[str, Any], dynamic: tuple[str, ...]) -> tuple[T | None, str]:
+    """(new config, "") if the changes are allowed and valid, else (None, why)."""
+    locked = sorted(n for n in changes if not (dynamic and n.startswith(dynamic)))
+    if locked:
+        return None, f"read-only (flight-critical) parameter(s): {locked}"
+    try:
+        return from_params(type(config), {**to_params(config), **changes}), ""
+    except (ValueError, TypeError) as err:
+        return None, str(err)
+
+
+def qos_profile(spec: QosSpec, qos):
+    """``qos``: the rclpy.qos module."""
+    return qos.QoSProfile(
+        depth=spec.depth, history=qos.HistoryPolicy.KEEP_LAST,
+        reliability=qos.ReliabilityPolicy.RELIABLE if spec.reliable else qos.ReliabilityPolicy.BEST_EFFORT,
+        durability=qos.DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local else qos.DurabilityPolicy.VOLATILE)

@@ -1,0 +1,87 @@
+"""ROS 2 glue of the planner core (the only rclpy import of ifds_planner).
+
+Subscribes uav/odom, shadows/obstacles, dfaa/altitude_command; publishes
+planner/setpoint, planner/predicted_path and planner/status from a 10 Hz
+timer (ROS time: sim time works). Parameters: ifds_planner.core.PlannerNodeConfig.
+"""
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy import qos
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from glintguard_common import node_params, topics
+from glintguard_common import ros_convert as rc
+from ifds_planner.core import PlannerNodeConfig, build_planner_core
+
+DYNAMIC = ("mpc.",)  # tuning; everything else is flight-critical and read-only
+
+
+class PlannerNode(Node):
+    def __init__(self) -> None:
+        super().__init__("ifds_planner")
+        self.config = node_params.declare(self, PlannerNodeConfig(), ParameterDescriptor, FloatingPointRange,
+                                          IntegerRange, rclpy.Parameter.Type, DYNAMIC)
+        self.core = build_planner_core(self.config)
+        self.pubs = {t.name: self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
+                                                   node_params.qos_profile(t.qos, qos))
+                     for t in (topics.SETPOINT, topics.PATH, topics.STATUS)}
+        for t, handler in ((topics.ODOM, self.on_odom), (topics.OBSTACLES, self.on_obstacles),
+                           (topics.ALTITUDE, self.on_altitude)):
+            self.create_subscription(rc.rclpy_types(t.msgtype), t.name, handler, node_params.qos_profile(t.qos, qos))
+        self.add_on_set_parameters_callback(self.on_parameters)
+        self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
+
+    def now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_odom(self, msg) -> None:
+        try:
+            self.core.on_state(rc.odometry_to_state(msg))
+        except ValueError as err:
+            self.get_logger().warning(f"odometry dropped: {err}", throttle_duration_sec=1.0)
+
+    def on_obstacles(self, msg) -> None:
+        try:
+            obstacles, stamp, _ = rc.msg_to_obstacles(msg)
+            self.core.on_obstacles(obstacles, stamp)
+        except ValueError as err:
+            self.get_logger().warning(f"obstacles dropped: {err}", throttle_duration_sec=1.0)
+
+    def on_altitude(self, msg) -> None:
+        try:
+            self.core.on_altitude(rc.msg_to_altitude(msg))
+        except ValueError as err:
+            self.get_logger().warning(f"altitude command dropped: {err}", throttle_duration_sec=1.0)
+
+    def on_timer(self) -> None:
+        now = self.now()
+        result = self.core.tick(now)  # never raises; holds on stale input
+        if result is None:
+            return
+        self.pubs[topics.SETPOINT.name].publish(rc.setpoint_to_msg(result.setpoint, rc.rclpy_types))
+        self.pubs[topics.PATH.name].publish(rc.path_to_msg(result.predicted_path, now, self.config.envelope.dt,
+                                                           rc.rclpy_types))
+        self.pubs[topics.STATUS.name].publish(rc.status_to_msg(result.status, now, rc.rclpy_types))
+
+    def on_parameters(self, params) -> SetParametersResult:
+        config, why = node_params.update(self.config, {p.name: p.value for p in params}, DYNAMIC)
+        if config is None:
+            return SetParametersResult(successful=False, reason=why)
+        self.config = config
+        old = self.core.planner  # the next cycle plans with the new tuning (passing sides re-learnt)
+        self.core.planner = type(old)(old.field, config.envelope, config.mpc)
+        return SetParametersResult(successful=True)
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args)
+    node = PlannerNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -1,0 +1,84 @@
+"""ROS 2 glue of the shadow predictor (the only rclpy import of shadow_predictor).
+
+A timer at rate_hz: the sun for the node's clock (+ time_offset_s) at the
+site, terrain shadows from the DSM, the latest observed mask from
+shadows/observed_mask (an OccupancyGrid on the water grid) → tracked
+obstacles on shadows/obstacles and RViz markers on shadows/markers (both
+transient local). Parameters: shadow_predictor.core.PredictorNodeConfig.
+"""
+
+from datetime import UTC, datetime
+
+import numpy as np
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy import qos
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from glintguard_common import node_params, topics
+from glintguard_common import ros_convert as rc
+from glintguard_common.superellipsoid import ObstacleArrays
+from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
+from shadow_predictor.raster import Raster
+from shadow_predictor.sun import sun_position
+
+
+class ShadowPredictorNode(Node):
+    def __init__(self) -> None:
+        super().__init__("shadow_predictor")
+        self.config = node_params.declare(self, PredictorNodeConfig(), ParameterDescriptor, FloatingPointRange,
+                                          IntegerRange, rclpy.Parameter.Type)
+        self.core = build_predictor_core(self.config)
+        self.observed: Raster | None = None
+        self.pubs = {t.name: self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
+                                                   node_params.qos_profile(t.qos, qos))
+                     for t in (topics.OBSTACLES, topics.MARKERS)}
+        self.create_subscription(rc.rclpy_types(topics.OBSERVED_MASK.msgtype), topics.OBSERVED_MASK.name,
+                                 self.on_mask, node_params.qos_profile(topics.OBSERVED_MASK.qos, qos))
+        self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
+
+    def on_mask(self, msg) -> None:
+        try:
+            mask, origin, cell = rc.occupancy_to_mask(msg)
+            raster = Raster(mask, origin, cell)
+            if not raster.same_grid(self.core.water):
+                raise ValueError("observed mask is not on the water grid")
+            self.observed = raster
+        except ValueError as err:
+            self.get_logger().warning(f"observed mask dropped: {err}", throttle_duration_sec=5.0)
+
+    def on_timer(self) -> None:
+        t = self.get_clock().now().nanoseconds * 1e-9
+        c = self.config
+        try:
+            when = datetime.fromtimestamp(t + c.time_offset_s, tz=UTC)
+            out = self.core.step(t, sun_position(when, c.latitude, c.longitude, c.site_altitude_m),
+                                 observed=self.observed)
+        except ValueError as err:
+            self.get_logger().error(f"prediction skipped: {err}", throttle_duration_sec=5.0)
+            return
+        obstacles = ObstacleArrays.from_obstacles(out.obstacles)
+        kinds = [tr.kind for tr in out.tracks]
+        cov = np.zeros((len(out.tracks), 3, 3))
+        for k, tr in enumerate(out.tracks):
+            cov[k, :2, :2] = tr.covariance[:2, :2]
+        horizon = c.predictor.horizon_s
+        self.pubs[topics.OBSTACLES.name].publish(rc.obstacles_to_msg(obstacles, t, horizon, rc.rclpy_types, kinds,
+                                                                     cov))
+        self.pubs[topics.MARKERS.name].publish(rc.obstacle_markers(obstacles, t, horizon, rc.rclpy_types, kinds))
+        if out.night:
+            self.get_logger().warning("night: the whole river is in shadow, nothing to observe",
+                                      throttle_duration_sec=30.0)
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args)
+    node = ShadowPredictorNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

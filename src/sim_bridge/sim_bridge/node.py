@@ -1,0 +1,79 @@
+"""ROS 2 glue of the MAVLink bridge (the only rclpy import of sim_bridge).
+
+Subscribes planner/setpoint; publishes uav/odom (sensor-data QoS) for every new
+vehicle position and /diagnostics (link, mode, armed, setpoint age) at 1 Hz.
+The link is read and the core stepped by a timer at loop_hz on the steady
+clock (MAVLink timeouts are real time, whatever use_sim_time says).
+Parameters: sim_bridge.runtime.BridgeNodeConfig, all read-only.
+"""
+
+import time
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy import qos
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from glintguard_common import node_params, topics
+from glintguard_common import ros_convert as rc
+from glintguard_common.state import UAVState
+from sim_bridge.runtime import BridgeNodeConfig, BridgeRuntime
+
+
+class BridgeNode(Node):
+    def __init__(self) -> None:
+        super().__init__("sim_bridge")
+        self.config = node_params.declare(self, BridgeNodeConfig(), ParameterDescriptor, FloatingPointRange,
+                                          IntegerRange, rclpy.Parameter.Type)
+        self.t0 = time.monotonic()
+        self.runtime = BridgeRuntime(self.config, log=self.get_logger().info)  # opens the socket, no I/O wait
+        self.odom = self.create_publisher(rc.rclpy_types(topics.ODOM.msgtype), topics.ODOM.name,
+                                          node_params.qos_profile(topics.ODOM.qos, qos))
+        self.diag = self.create_publisher(rc.rclpy_types(topics.DIAGNOSTICS.msgtype), topics.DIAGNOSTICS.name,
+                                          node_params.qos_profile(topics.DIAGNOSTICS.qos, qos))
+        self.create_subscription(rc.rclpy_types(topics.SETPOINT.msgtype), topics.SETPOINT.name, self.on_setpoint,
+                                 node_params.qos_profile(topics.SETPOINT.qos, qos))
+        self.last_position_time = None
+        self.create_timer(1.0 / self.config.loop_hz, self.on_loop)
+        self.create_timer(1.0, self.on_diagnostics)
+
+    def steady(self) -> float:
+        return time.monotonic() - self.t0
+
+    def on_setpoint(self, msg) -> None:
+        # raw numbers: the core rejects (and counts) non-finite ones, clamps the rest into the fence
+        self.runtime.core.set_setpoint(None, self.steady(), rc.xyz(msg.position), rc.xyz(msg.velocity), msg.yaw)
+
+    def on_loop(self) -> None:
+        self.runtime.poll(self.steady())
+        tel = self.runtime.core.telemetry
+        if tel is not None and tel.position is not None and tel.position_time != self.last_position_time:
+            self.last_position_time = tel.position_time
+            state = UAVState(self.get_clock().now().nanoseconds * 1e-9, tel.position, tel.velocity, tel.yaw)
+            self.odom.publish(rc.state_to_odometry(state, rc.rclpy_types))
+
+    def on_diagnostics(self) -> None:
+        s = self.runtime.core.status(self.steady())
+        values = {"phase": s.phase, "autopilot": s.autopilot, "mode": s.mode, "armed": s.armed, "link_ok": s.link_ok,
+                  "setpoint_age_s": f"{s.setpoint_age_s:.2f}", "holding": s.holding,
+                  "rejected_setpoints": s.rejected_setpoints, "clamped_setpoints": s.clamped_setpoints}
+        ok = s.link_ok and s.phase not in ("failed", "released")
+        self.diag.publish(rc.diagnostics("glintguard: MAVLink bridge", ok, s.reason or s.phase, values,
+                                         self.get_clock().now().nanoseconds * 1e-9, rc.rclpy_types))
+
+    def destroy_node(self) -> None:
+        self.runtime.close()
+        super().destroy_node()
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args)
+    node = BridgeNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

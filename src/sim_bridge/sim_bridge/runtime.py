@@ -1,0 +1,49 @@
+"""The bridge on a live link: a pymavlink connection and the bridge core, polled by one caller.
+
+Used by the ROS node (a timer at ``loop_hz``) and by ``glintguard fly`` (its
+wall-clock loop); the core itself never touches a socket.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from sim_bridge.bridge import BridgeConfig, BridgeCore, BridgeStatus
+from sim_bridge.link import open_link, receive_all
+
+
+@dataclass(frozen=True)
+class BridgeNodeConfig:
+    """The bridge node's parameters (glintguard_bringup/config/sim_bridge.yaml)."""
+
+    connection_url: str = "udpin:0.0.0.0:14540"  # pymavlink connection string
+    baud: int = 57600  # serial links only
+    system_id: int = 1  # ours: the vehicle's system, as a companion computer
+    component_id: int = 191  # MAV_COMP_ID_ONBOARD_COMPUTER
+    key_file: str = ""  # MAVLink 2 signing key (64 hex digits); "" = no signing
+    allow_unsigned: bool = False
+    loop_hz: float = 100.0  # how often the link is read and the core stepped
+    bridge: BridgeConfig = field(default_factory=BridgeConfig)
+
+    def __post_init__(self) -> None:
+        if not (1 <= self.system_id <= 255 and 1 <= self.component_id <= 255):
+            raise ValueError("system_id and component_id must be in 1..255")
+        if self.loop_hz < self.bridge.stream_hz:
+            raise ValueError("loop_hz must be at least the bridge's stream_hz")
+
+
+class BridgeRuntime:
+    def __init__(self, cfg: BridgeNodeConfig, log=print, start: float = 0.0) -> None:
+        self.conn = open_link(cfg.connection_url, cfg.system_id, cfg.component_id, cfg.baud,
+                              Path(cfg.key_file) if cfg.key_file else None, cfg.allow_unsigned)
+        self.core = BridgeCore(self.conn.mav, cfg.bridge, log=log, start=start)
+
+    def poll(self, now: float) -> BridgeStatus:
+        """Read everything waiting, then let the core send what is due."""
+        for msg in receive_all(self.conn):
+            self.core.handle(msg, now)
+        return self.core.step(now)
+
+    def close(self) -> None:
+        self.conn.close()
