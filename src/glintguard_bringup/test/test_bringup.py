@@ -53,7 +53,8 @@ def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
         assert f'"{pkg}_node = {pkg}.node:main"' in (SRC / pkg / "setup.py").read_text()
     launch = (BRINGUP / "launch" / "glintguard.launch.py").read_text()
     tree = ast.parse(launch)
-    nodes = next(n.value for n in ast.walk(tree) if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES")
+    nodes = next(n.value for n in ast.walk(tree)
+                 if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES")
     assert {(e.elts[0].value, e.elts[1].value) for e in nodes.elts} == {(p, f"{p}_node") for p in CONFIGS}
     for arg in ("autopilot", "connection_url", "namespace", "use_sim_time", "config_dir", "mission_file"):
         assert f'"{arg}"' in launch
