@@ -70,6 +70,7 @@ def test_versions_agree_between_setup_py_and_package_xml():
 
 @pytest.mark.skipif(shutil.which("colcon") is None and not (Path(sys.executable).parent / "colcon").exists(),
                     reason="colcon is not installed (pip install colcon-common-extensions)")
+@pytest.mark.skipif(not (SRC.parent / "ros2_ws" / "src").exists(), reason="no ros2_ws beside src/ (inside colcon)")
 def test_colcon_builds_the_python_packages_with_ros2_run_entry_points(tmp_path):
     colcon = shutil.which("colcon") or str(Path(sys.executable).parent / "colcon")
     ws = SRC.parent / "ros2_ws"
