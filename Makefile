@@ -1,6 +1,7 @@
 # glintguard — the two commands of README.md, plus benchmarks.
 #   make demo   create .venv, install, run the main job (dense family, 10 seeds, 3 algorithms)
-#   make test   create .venv, install, lint and run the whole test suite
+#   make test   create .venv, install, lint and run the whole test suite; then the core tests again in
+#               .venv-jazzy with Ubuntu 24.04's numpy 1.26 / scipy 1.11 (constraints-jazzy.txt)
 #   make bench  speed targets (MPC step, scaling in N and K)
 #   make campaign  the full Monte Carlo campaign (dense + sparse, 50 seeds, 3 algorithms)
 
@@ -8,9 +9,13 @@ PYTHON ?= python3
 VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
+JAZZY  := .venv-jazzy
+TYPED  := .venv-typecheck
+NODES  := $(wildcard src/*/*/node.py)
+JSTAMP := $(JAZZY)/.installed
 PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/sim_bridge src/glintguard_sim
 
-.PHONY: demo test bench campaign tune clean
+.PHONY: demo test test-jazzy typecheck bench campaign tune clean
 
 $(STAMP): requirements-dev.txt $(wildcard src/*/setup.py)
 	$(PYTHON) -m venv $(VENV)
@@ -24,6 +29,32 @@ demo: $(STAMP)
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
 	$(PY) -m pytest
+	$(MAKE) typecheck
+	$(MAKE) test-jazzy
+
+$(TYPED)/.installed: requirements-typecheck.txt
+	$(PYTHON) -m venv $(TYPED)
+	$(TYPED)/bin/python -m pip install --quiet -r requirements-typecheck.txt
+	mkdir -p $(TYPED)/rclpy-src && cp -r $(TYPED)/lib/python*/site-packages/rclpy $(TYPED)/rclpy-src/
+	touch $@
+
+# mypy over the rclpy glue; rclpy's sources are on MYPYPATH because the package has no py.typed marker
+# (message packages are not installable here: their imports are not followed)
+typecheck: $(TYPED)/.installed
+	MYPYPATH=$(TYPED)/rclpy-src:$(subst $(eval) ,:,$(filter-out src/glintguard_sim,$(PKGS))) \
+		$(TYPED)/bin/mypy --ignore-missing-imports \
+		--follow-imports=silent $(NODES)
+
+$(JSTAMP): requirements-dev.txt constraints-jazzy.txt $(wildcard src/*/setup.py)
+	$(PYTHON) -m venv $(JAZZY)
+	$(JAZZY)/bin/python -m pip install --quiet --upgrade pip
+	$(JAZZY)/bin/python -m pip install --quiet -c constraints-jazzy.txt -r requirements-dev.txt $(addprefix -e ,$(PKGS))
+	touch $@
+
+# the core tests under the Jazzy library versions (the wall-clock flights and colcon run once, above)
+test-jazzy: $(JSTAMP)
+	$(JAZZY)/bin/python -c "import numpy, scipy; print('numpy', numpy.__version__, 'scipy', scipy.__version__)"
+	$(JAZZY)/bin/python -m pytest -m "not live"
 
 bench: $(STAMP)
 	$(PY) -m pytest bench -p no:cacheprovider --benchmark-only --benchmark-columns=median,mean,stddev,rounds \
@@ -36,4 +67,4 @@ tune: $(STAMP)
 	$(PY) bench/tune_baselines.py
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .benchmarks
+	rm -rf $(VENV) $(JAZZY) $(TYPED) out .pytest_cache .benchmarks

@@ -68,6 +68,7 @@ def test_versions_agree_between_setup_py_and_package_xml():
             assert re.search(r'version="([^"]+)"', setup.read_text()).group(1) == xml, pkg
 
 
+@pytest.mark.live
 @pytest.mark.skipif(shutil.which("colcon") is None and not (Path(sys.executable).parent / "colcon").exists(),
                     reason="colcon is not installed (pip install colcon-common-extensions)")
 @pytest.mark.skipif(not (SRC.parent / "ros2_ws" / "src").exists(), reason="no ros2_ws beside src/ (inside colcon)")

@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 
 FLAVOURS = ("px4", "ardupilot")
+pytestmark = pytest.mark.live
 
 
 def _free_udp_port() -> int:

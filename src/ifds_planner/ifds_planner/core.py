@@ -61,6 +61,12 @@ class PlannerCore:
             command = replace(command, target_altitude=target)
         self.altitude = command
 
+    def retune(self, mpc: MPCConfig) -> None:
+        """New IFDS+MPC tuning from the next cycle (the passing sides are re-learnt)."""
+        if not isinstance(self.planner, IfdsMpcPlanner):
+            raise TypeError("only the IFDS+MPC planner has an MPC tuning")
+        self.planner = IfdsMpcPlanner(self.planner.field, self.envelope, mpc)
+
     def tick(self, now: float) -> PlanResult | None:
         state = self.state
         if state is None:

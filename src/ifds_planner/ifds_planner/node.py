@@ -70,8 +70,7 @@ class PlannerNode(Node):
         if config is None:
             return SetParametersResult(successful=False, reason=why)
         self.config = config
-        old = self.core.planner  # the next cycle plans with the new tuning (passing sides re-learnt)
-        self.core.planner = type(old)(old.field, config.envelope, config.mpc)
+        self.core.retune(config.mpc)
         return SetParametersResult(successful=True)
 
 

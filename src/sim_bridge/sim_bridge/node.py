@@ -34,7 +34,7 @@ class BridgeNode(Node):
                                           node_params.qos_profile(topics.DIAGNOSTICS.qos, qos))
         self.create_subscription(rc.rclpy_types(topics.SETPOINT.msgtype), topics.SETPOINT.name, self.on_setpoint,
                                  node_params.qos_profile(topics.SETPOINT.qos, qos))
-        self.last_position_time = None
+        self.last_position_time: float | None = None
         self.create_timer(1.0 / self.config.loop_hz, self.on_loop)
         self.create_timer(1.0, self.on_diagnostics)
 
