@@ -86,3 +86,19 @@ def test_colcon_builds_the_python_packages_with_ros2_run_entry_points(tmp_path):
     share = install / "glintguard_bringup" / "share" / "glintguard_bringup"
     assert (share / "launch" / "glintguard.launch.py").exists() and (share / "rviz" / "glintguard.rviz").exists()
     assert {p.stem for p in (share / "config").glob("*.yaml")} == set(CONFIGS)
+
+
+def test_the_cli_flies_with_the_same_yaml(tmp_path):
+    from glintguard_sim.closed_loop import SimConfig, sim_config_from_yaml
+
+    assert sim_config_from_yaml(BRINGUP / "config") == SimConfig()  # shipped YAML = the simulation's defaults
+    for name in ("ifds_planner", "dfaa_altitude"):
+        text = (BRINGUP / "config" / f"{name}.yaml").read_text()
+        text = text.replace("horizon: 20", "horizon: 12").replace("threshold_m: 30.0", "threshold_m: 25.0")
+        (tmp_path / f"{name}.yaml").write_text(text)
+    cfg = sim_config_from_yaml(tmp_path)
+    assert cfg.mpc.horizon == 12 and cfg.dfaa_config.guidance.threshold_m == 25.0
+    planner = tmp_path / "ifds_planner.yaml"
+    planner.write_text(planner.read_text().replace("horizon: 12", "horizon: 0"))
+    with pytest.raises(ValueError):
+        sim_config_from_yaml(tmp_path)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 from glintguard_sim import experiments
 from glintguard_sim.campaign import default_workers, summary_markdown
-from glintguard_sim.closed_loop import ALGORITHMS, SimConfig
+from glintguard_sim.closed_loop import ALGORITHMS, SimConfig, sim_config_from_yaml
 from glintguard_sim.fly import FlyConfig, fly
 from glintguard_sim.record import record, replay
 from glintguard_sim.scenario import FAMILIES, generate
@@ -48,12 +48,20 @@ def _positive_int(text: str) -> int:
 def _config(args: argparse.Namespace) -> SimConfig:
     cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0,
                     track_obstacles=getattr(args, "track", False), dfaa=not getattr(args, "no_dfaa", False))
+    if getattr(args, "config_dir", None):
+        cfg = sim_config_from_yaml(args.config_dir, cfg)
     if getattr(args, "horizon", None):
         cfg = replace(cfg, mpc=replace(cfg.mpc, horizon=args.horizon))
     return cfg
 
 
+def _yaml(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config-dir", type=Path, default=None,
+                   help="the nodes' parameter YAML (e.g. src/glintguard_bringup/config): fly with the ROS settings")
+
+
 def _common(p: argparse.ArgumentParser, runs: int) -> None:
+    _yaml(p)
     p.add_argument("--runs", type=_positive_int, default=runs, help="number of seeds (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="first seed (default %(default)s)")
     p.add_argument("--workers", type=_positive_int, default=default_workers(), help="worker processes")
@@ -119,17 +127,20 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-dfaa", action="store_true", help="fly at the fixed survey altitude")
     p.add_argument("--engage-timeout", type=float, default=120.0, help="give up engaging after this [s]")
     _signing(p)
+    _yaml(p)
 
     p = sub.add_parser("record", help="a simulated mission as a rosbag2 (MCAP) bag with every topic of the graph")
     p.add_argument("--scenario", choices=FAMILIES, default="dense")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", type=Path, required=True, help="bag directory (must not exist)")
     p.add_argument("--no-dfaa", action="store_true")
+    _yaml(p)
 
     p = sub.add_parser("replay", help="the node cores on a bag's recorded inputs; their outputs to a new bag")
     p.add_argument("bag", type=Path)
     p.add_argument("--out", type=Path, required=True, help="bag directory (must not exist)")
     p.add_argument("--no-dfaa", action="store_true")
+    _yaml(p)
 
     p = sub.add_parser("dfaa-ablation", help="IFDS+MPC with and without DFAA on the narrow family (Fig. 13)")
     p.add_argument("--scenario", choices=FAMILIES, default="narrow")

@@ -18,12 +18,14 @@ term. The baselines fly at the survey altitude, as in the paper.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from pathlib import Path
 
 import numpy as np
 
 from dfaa_altitude.core import DfaaCore, DfaaCoreConfig
 from glintguard_common.camera import CAMERAS
+from glintguard_common.params import from_params, load_node_params
 from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
 from glintguard_sim import metrics
@@ -135,6 +137,18 @@ class Episode:
             "mean_step_ms": float(self.step_s.mean() * 1e3),
             "p95_step_ms": float(np.percentile(self.step_s, 95) * 1e3),
         }
+
+
+def sim_config_from_yaml(config_dir: Path, base: SimConfig | None = None) -> SimConfig:
+    """The simulation flown with the nodes' parameter files (glintguard_bringup/config): the
+    planner's envelope, MPC tuning and safety margin, DFAA's camera and configuration."""
+    from dfaa_altitude.core import DfaaNodeConfig
+    from ifds_planner.core import PlannerNodeConfig
+
+    planner = from_params(PlannerNodeConfig, load_node_params(config_dir / "ifds_planner.yaml", "ifds_planner"))
+    dfaa = from_params(DfaaNodeConfig, load_node_params(config_dir / "dfaa_altitude.yaml", "dfaa_altitude"))
+    return replace(base or SimConfig(), envelope=planner.envelope, mpc=planner.mpc,
+                   safety_margin_m=planner.core.safety_margin_m, camera=dfaa.camera, dfaa_config=dfaa.core)
 
 
 def effective_data_rate(valid_ratio: np.ndarray, pixels: int, frame_interval_s: float) -> float:
