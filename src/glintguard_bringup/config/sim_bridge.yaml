@@ -26,10 +26,10 @@ sim_bridge:
       takeoff_altitude_m: 100.0
       takeoff_tolerance_m: 2.0
       geofence:
-        x_min: -.inf
-        x_max: .inf
-        y_min: -.inf
-        y_max: .inf
+        x_min: -1000000.0
+        x_max: 1000000.0
+        y_min: -1000000.0
+        y_max: 1000000.0
         min_altitude: 0.0
         max_altitude: 120.0
         max_speed: 12.0

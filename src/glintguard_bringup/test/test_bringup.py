@@ -27,6 +27,10 @@ def test_each_yaml_is_complete_and_loads_into_its_config(node, cls):
     params = load_node_params(BRINGUP / "config" / f"{node}.yaml", node)
     assert set(params) == set(to_params(cls()))  # every parameter written down, nothing unknown
     assert from_params(cls, params) == cls()  # the shipped values are the documented defaults
+    text = (BRINGUP / "config" / f"{node}.yaml").read_text()
+    assert not re.search(r"\.inf|\.nan", text, re.I)  # rcl's YAML parser reads plain numbers only
+    for spec in node_params.specs(cls()):  # a descriptor range must admit its default, or declaring fails
+        assert spec.range is None or spec.range[0] <= spec.default <= spec.range[1], spec
 
 
 def test_parameter_rules():

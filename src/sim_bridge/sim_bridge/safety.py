@@ -22,10 +22,11 @@ from glintguard_common.state import Setpoint
 class Geofence:
     """Horizontal box [x_min, x_max] × [y_min, y_max] (ENU, map frame) or a polygon, plus altitudes."""
 
-    x_min: float = -math.inf
-    x_max: float = math.inf
-    y_min: float = -math.inf
-    y_max: float = math.inf
+    # finite defaults (1000 km: no box): ROS parameter files cannot carry infinities portably
+    x_min: float = -1e6
+    x_max: float = 1e6
+    y_min: float = -1e6
+    y_max: float = 1e6
     min_altitude: float = 0.0
     max_altitude: float = 120.0
     max_speed: float = 12.0
