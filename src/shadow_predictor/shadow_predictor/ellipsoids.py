@@ -24,7 +24,7 @@ from shadow_predictor.raster import Raster
 
 @dataclass(frozen=True)
 class ExtractionConfig:
-    min_area_m2: float = 100.0  # smaller shadow specks (under 10 m × 10 m) are ignored
+    min_area_m2: float = 8.0  # smaller specks are ignored; 100 m² let the UAV graze 12–52 m² tree-shadow specks
     coverage: float = 0.98  # fraction of a component's cells inside its ellipse
     max_area_ratio: float = 1.5  # ellipse area / component area above which it is split
     max_depth: int = 3
