@@ -53,6 +53,15 @@ class River:
         except (OSError, KeyError, TypeError, json.JSONDecodeError) as err:
             raise ValueError(f"{path}: not a mission file with a river ({err})") from err
 
+    @staticmethod
+    def mission_goal(path: str | Path) -> tuple[float, float] | None:
+        """The (x, y) goal of a mission file, or None if it has none."""
+        try:
+            goal = json.loads(Path(path).read_text()).get("goal")
+            return None if goal is None else (float(goal[0]), float(goal[1]))
+        except (OSError, AttributeError, IndexError, TypeError, ValueError) as err:
+            raise ValueError(f"{path}: not a mission file with a valid goal ({err})") from err
+
     @cached_property
     def arc_length(self) -> np.ndarray:
         seg = np.linalg.norm(np.diff(self.centerline, axis=0), axis=1)

@@ -125,7 +125,7 @@ class Episode:
             "mean_effective_coverage_m2": float(area.mean()),
             "flight_time_s": float(self.times[-1] - self.times[0]),
             "path_cost": metrics.path_cost(self.positions, self.velocities, self.times, obs,
-                                           CenterlineField(self.scenario.river, altitude=self.scenario.survey_altitude),
+                                           reference_field(self.scenario, self.config),
                                            self.config.mpc),
             "fallback_steps": self.fallback_steps,
             "min_altitude_m": float(self.positions[:, 2].min()),
@@ -157,8 +157,14 @@ def effective_data_rate(valid_ratio: np.ndarray, pixels: int, frame_interval_s: 
     return float(np.mean(valid_ratio)) * pixels / frame_interval_s / 1e6
 
 
+def reference_field(scenario: Scenario, cfg: SimConfig) -> CenterlineField:
+    """The centerline field every algorithm follows, converging on the scenario's goal."""
+    return CenterlineField(scenario.river, cfg.envelope.cruise_speed, scenario.survey_altitude,
+                           goal=(float(scenario.goal[0]), float(scenario.goal[1])))
+
+
 def make_planner(algorithm: str, scenario: Scenario, cfg: SimConfig) -> Planner:
-    field_ = CenterlineField(scenario.river, cfg.envelope.cruise_speed, scenario.survey_altitude)
+    field_ = reference_field(scenario, cfg)
     if algorithm == "pid":
         return PidPlanner(field_, cfg.envelope, cfg.pid)
     if algorithm == "ifds":

@@ -1,7 +1,8 @@
 """Baselines of the paper's §4.2: PID lateral tracking with simple avoidance, and IFDS only.
 
 PID: course χ = χ_path − sat(Kp·e + Ki·∫e + Kd·ė) on the cross-track error e
-of the river centerline, plus the "simple obstacle avoidance" rule: the
+of the river centerline (turned onto the goal near the end, as the planners'
+reference field is), plus the "simple obstacle avoidance" rule: the
 current course is probed out to the warning range; when a probe point falls
 inside a perceived obstacle at the time the UAV would get there, a steering
 bias away from that obstacle's centre, growing as the hit gets closer, is
@@ -92,7 +93,9 @@ class PidPlanner:
         if not avoiding:
             self._integral = float(np.clip(self._integral + e * env.dt, -c.integral_limit, c.integral_limit))
         correction = np.clip(c.kp * e + c.ki * self._integral + c.kd * de, -c.max_correction, c.max_correction)
-        course = path_course - correction
+        toward = self.field.toward_goal(state.position, proj, np.array([np.cos(path_course - correction),
+                                                                       np.sin(path_course - correction)]))
+        course = float(np.arctan2(toward[1], toward[0]))
         scale = 1.0
         if avoiding:
             closeness = 1.0 - hit / c.warning_range_m

@@ -110,9 +110,11 @@ class PlannerNodeConfig:
     core: CoreConfig = field(default_factory=CoreConfig)
 
 
-def build_planner_core(cfg: PlannerNodeConfig, river: River | None = None) -> PlannerCore:
-    """IFDS+MPC over the mission's river (or ``river``), in its node core."""
-    river = river or River.from_mission(cfg.mission_file)
+def build_planner_core(cfg: PlannerNodeConfig, river: River | None = None,
+                       goal: tuple[float, float] | None = None) -> PlannerCore:
+    """IFDS+MPC over the mission's river and towards its goal (or ``river`` and ``goal``), in its node core."""
+    if river is None:
+        river, goal = River.from_mission(cfg.mission_file), River.mission_goal(cfg.mission_file)
     env = cfg.envelope
-    field_ = CenterlineField(river, env.cruise_speed, env.clamp_altitude(cfg.survey_altitude))
+    field_ = CenterlineField(river, env.cruise_speed, env.clamp_altitude(cfg.survey_altitude), goal=goal)
     return PlannerCore(IfdsMpcPlanner(field_, env, cfg.mpc), env, cfg.core)

@@ -2,7 +2,10 @@
 
 * ``CenterlineField``: river-centerline tangent with lateral correction, a
   vector-field path follower (Nelson et al. 2007): commanded course
-  χ = χ_path − χ_∞·(2/π)·atan(e / L), plus altitude hold.
+  χ = χ_path − χ_∞·(2/π)·atan(e / L), plus altitude hold. Given the survey's
+  goal, the flow turns onto it over the last ``goal_capture_m`` of arc length
+  and points at it beyond: a UAV pushed aside near the end does not fly past
+  the goal and on out of the river.
 * ``LGVFOrbit``: Lyapunov guidance vector field for a standoff orbit of radius
   R around a target (Frew et al. 2008), the field of the paper's §3.6.
 
@@ -15,6 +18,7 @@ its constraints and costs, see the altitude change (eq. 3-24).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -45,6 +49,12 @@ class CenterlineField:
     lateral_scale: float = 25.0  # L [m]
     k_z: float = 0.5  # altitude-hold gain [1/s]
     max_climb: float = 3.0  # [m/s]
+    goal: tuple[float, float] | None = None  # the survey's end point (x, y), if it has one
+    goal_capture_m: float = 40.0  # arc length before the goal over which the flow turns onto it
+
+    def __post_init__(self) -> None:
+        if self.goal is not None and (not np.all(np.isfinite(self.goal)) or self.goal_capture_m <= 0):
+            raise ValueError("the goal must be finite and goal_capture_m positive")
 
     def __call__(self, points: np.ndarray, altitude: Altitude = None,
                  projection: Projection | None = None) -> np.ndarray:
@@ -54,8 +64,25 @@ class CenterlineField:
         proj = projection or self.river.project(p)
         course = np.arctan2(proj.tangent[..., 1], proj.tangent[..., 0]) \
             - self.approach_angle * (2.0 / np.pi) * np.arctan(proj.lateral / self.lateral_scale)
-        horiz = np.stack((np.cos(course), np.sin(course)), axis=-1)
+        horiz = self.toward_goal(p, proj, np.stack((np.cos(course), np.sin(course)), axis=-1))
         return _with_vertical(horiz, p[..., 2], altitude, self.altitude, self.speed, self.k_z, self.max_climb)
+
+    @cached_property
+    def _goal_s(self) -> float:
+        return float(self.river.project(np.asarray(self.goal, dtype=float)).s)
+
+    def toward_goal(self, points: np.ndarray, proj: Projection, horiz: np.ndarray) -> np.ndarray:
+        """Unit horizontal directions ``horiz`` blended with the bearing to the goal, by the
+        weight w = (s − s_goal + D)/D clipped to [0, 1] (D = goal_capture_m): 0 before the capture
+        zone, 1 (straight at the goal) at and beyond its arc length."""
+        if self.goal is None:
+            return horiz
+        w = np.clip((proj.s - self._goal_s + self.goal_capture_m) / self.goal_capture_m, 0.0, 1.0)[..., None]
+        to_goal = np.asarray(self.goal) - points[..., :2]
+        to_goal = to_goal / np.maximum(np.linalg.norm(to_goal, axis=-1, keepdims=True), 1e-9)
+        blend = (1.0 - w) * horiz + w * to_goal
+        norm = np.linalg.norm(blend, axis=-1, keepdims=True)
+        return np.where(norm > 1e-6, blend / np.maximum(norm, 1e-6), horiz)
 
 
 @dataclass(frozen=True)

@@ -84,3 +84,18 @@ def test_weights_are_the_full_product():
     direct = np.array([np.prod([d[i] / (d[k] + d[i]) for i in range(3) if i != k]) for k in range(3)])
     np.testing.assert_allclose(obstacle_weights(g)[0], direct / direct.sum())
     np.testing.assert_allclose(obstacle_weights(np.array([[2.0, 2.0]])), [[0.5, 0.5]])
+
+
+@given(st.floats(0.05, 0.95), st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi))
+@settings(max_examples=60, deadline=None)
+def test_inside_the_margin_the_flow_always_leads_out(depth, bearing, heading):
+    # a point inside the (expanded) obstacle, Γ < 1, whatever the reference flow's direction:
+    # the modulated flow has an outward normal component (the canonical form would reverse an outward flow)
+    obs = one(center=[0, 0, 80], semi_axes=[20, 12, 55], exponents=[1, 1, 2])
+    p = np.array([[20 * depth * np.cos(bearing), 12 * depth * np.sin(bearing), 80.0]])
+    u = 10.0 * np.array([[np.cos(heading), np.sin(heading), 0.0]])
+    ubar, g = run(p, u, obs)
+    c, a = obs.at(0.0)
+    _, n = gamma_and_grad(p, obs, center=c, axes=a)
+    assert g[0, 0] < 1.0
+    assert float(n[0, 0] @ ubar[0]) > 0.0

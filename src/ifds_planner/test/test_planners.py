@@ -109,12 +109,41 @@ def test_core_holds_on_stale_state_and_waits_for_a_first_state(straight_river):
 
 
 def test_centerline_field_lateral_correction(straight_river):
-    f = CenterlineField(straight_river)
+    f = CenterlineField(straight_river, goal=(500.0, 0.0))
     for e in (-40.0, -5.0, 0.0, 12.0):
         u = f(np.array([200.0, e, 100.0]))
         course = np.arctan2(u[1], u[0])
         assert course == pytest.approx(-f.approach_angle * 2 / np.pi * np.arctan(e / f.lateral_scale))
         assert np.linalg.norm(u) == pytest.approx(10.0)
+
+
+def test_centerline_field_turns_onto_the_goal(straight_river):
+    f = CenterlineField(straight_river, goal=(500.0, 0.0), goal_capture_m=40.0)
+    plain = CenterlineField(straight_river)
+    before = np.array([300.0, 20.0, 100.0])  # short of the capture zone: the plain field
+    np.testing.assert_allclose(f(before), plain(before))
+    past = np.array([540.0, 30.0, 100.0])  # beyond the goal: straight back at it
+    u = f(past)
+    np.testing.assert_allclose(u[:2] / np.linalg.norm(u[:2]), np.array([-40.0, -30.0]) / 50.0)
+    half = np.array([480.0, 0.0, 100.0])  # half-way in, on the centerline: both point down the river
+    np.testing.assert_allclose(f(half), plain(half))
+    assert np.linalg.norm(f(past)) == pytest.approx(10.0)
+
+
+@pytest.mark.parametrize("algorithm", ["pid", "ifds", "ifds_mpc"])
+def test_a_uav_pushed_past_the_goal_turns_back_to_it(straight_river, algorithm):
+    from glintguard_sim.vehicle import PointMassVehicle
+
+    f = CenterlineField(straight_river, goal=(500.0, 0.0))
+    planner = {"pid": lambda: PidPlanner(f, ENV), "ifds": lambda: ifds_only_planner(f, ENV),
+               "ifds_mpc": lambda: IfdsMpcPlanner(f, ENV)}[algorithm]()
+    vehicle = PointMassVehicle(ENV, state(x=480.0, y=35.0))  # 35 m aside, 20 m short, flying on
+    closest = np.inf
+    for _ in range(600):
+        vehicle.step(planner.plan(vehicle.state, ObstacleArrays.from_obstacles([])).setpoint, ENV.dt)
+        closest = min(closest, float(np.hypot(*(vehicle.state.position[:2] - [500.0, 0.0]))))
+    assert closest < 15.0  # the campaign's goal radius
+    assert vehicle.state.position[0] < 600.0  # never out past the river's end
 
 
 def test_lgvf_orbit_is_tangent_on_the_circle_and_converges():
@@ -175,3 +204,19 @@ def test_mpc_rollouts_fly_the_dfaa_command_and_stay_in_the_band(straight_river):
     near_floor = UAVState(0.0, [100.0, 0.0, ENV.min_altitude], [10.0, 0.0, 0.0], 0.0)
     path = planner.plan(near_floor, col, AltitudeCommand(0.0, ENV.min_altitude, True)).predicted_path
     assert np.all(path[:, 2] >= ENV.min_altitude - 1e-9)
+
+
+def test_the_node_core_flies_to_the_mission_goal(tmp_path, straight_river):
+    import json
+
+    from ifds_planner.core import PlannerNodeConfig, build_planner_core
+
+    river = {"centerline": straight_river.centerline.tolist(), "half_width": straight_river.half_width.tolist()}
+    for goal, expected in (([500.0, 0.0, 100.0], (500.0, 0.0)), (None, None)):
+        mission = tmp_path / "mission.json"
+        mission.write_text(json.dumps({"river": river} | ({"goal": goal} if goal else {})))
+        core = build_planner_core(PlannerNodeConfig(mission_file=str(mission)))
+        assert core.planner.field.goal == expected
+    mission.write_text(json.dumps({"river": river, "goal": "north"}))
+    with pytest.raises(ValueError, match="goal"):
+        build_planner_core(PlannerNodeConfig(mission_file=str(mission)))
