@@ -2,10 +2,11 @@
 
 Tuning seeds 1000–1019 of the dense and sparse families, disjoint from the
 evaluation seeds (0–49). Objective: highest success rate over both families,
-ties broken by the lower mean smoothness S. Prints one line per setting and
+ties broken by the lower mean smoothness S; a PID must track the centerline
+(lateral time constant ≤ 20 s). Prints one line per setting and
 the winner. Stages: `pid` (coarse grid), `pid-fine` (around the coarse
 winner, which sat on the grid's edge), `ifds`. `make tune` runs all three
-(about 40 minutes on 2 cores); `python bench/tune_baselines.py pid-fine` one.
+(about 25 minutes on 2 cores); `python bench/tune_baselines.py pid-fine` one.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from ifds_planner.mpc import MPCConfig
 
 SEEDS = range(1000, 1020)
 FAMILIES = ("dense", "sparse")
+MAX_LATERAL_TAU_S = 20.0
 
 
 def evaluate(algorithm: str, cfg: SimConfig) -> tuple[float, float]:
@@ -31,12 +33,20 @@ def evaluate(algorithm: str, cfg: SimConfig) -> tuple[float, float]:
     return float(np.mean([r["success"] for r in rows])), float(np.mean([r["smoothness"] for r in rows]))
 
 
-def search(algorithm: str, settings: list[SimConfig], describe) -> SimConfig:
+def tracks_the_centerline(cfg: SimConfig) -> bool:
+    """The PID must be a centerline tracker: its lateral loop's time constant 1/(V0·Kp) at
+    most ``MAX_LATERAL_TAU_S`` (success and S alone reward Kp → 0, drifting with the flow)."""
+    return cfg.pid.kp * cfg.envelope.cruise_speed * MAX_LATERAL_TAU_S >= 1.0 - 1e-9
+
+
+def search(algorithm: str, settings: list[SimConfig], describe, eligible=lambda cfg: True) -> SimConfig:
     scored = []
     for cfg in settings:
         success, smooth = evaluate(algorithm, cfg)
-        print(f"{algorithm} {describe(cfg)} success={100 * success:.1f}% S={smooth:.2f}", flush=True)
-        scored.append((-success, smooth, describe(cfg), cfg))
+        note = "" if eligible(cfg) else " (not eligible: does not track the centerline)"
+        print(f"{algorithm} {describe(cfg)} success={100 * success:.1f}% S={smooth:.2f}{note}", flush=True)
+        if not note:
+            scored.append((-success, smooth, describe(cfg), cfg))
     best = min(scored, key=lambda s: s[:2])
     print(f"BEST {algorithm}: {best[2]} success={-100 * best[0]:.1f}% S={best[1]:.2f}", flush=True)
     return best[3]
@@ -46,10 +56,10 @@ def main() -> None:
     base = SimConfig()
     which = sys.argv[1:] or ["pid", "pid-fine", "ifds", "mpc"]
     if "pid-fine" in which:
-        grid = itertools.product((0.005, 0.01), (0.0, 0.001), (10.0, 15.0, 20.0, 25.0, 30.0, 35.0))
+        grid = itertools.product((0.0025, 0.005, 0.01), (0.0, 0.001), (10.0, 15.0, 20.0, 25.0, 30.0, 35.0))
         settings = [replace(base, pid=PIDConfig(kp=kp, ki=ki, kd=0.0, warning_range_m=wr)) for kp, ki, wr in grid]
         search("pid", settings, lambda c: f"kp={c.pid.kp} ki={c.pid.ki} kd={c.pid.kd} "
-                                          f"warning={c.pid.warning_range_m}")
+                                          f"warning={c.pid.warning_range_m}", tracks_the_centerline)
     if "pid" in which:
         grid = itertools.product((0.01, 0.02, 0.04), (0.0, 0.05), (30.0, 45.0, 60.0), (0.6, 1.2))
         settings = [replace(base, pid=PIDConfig(kp=kp, kd=kd, warning_range_m=wr, avoid_gain=ag))

@@ -31,8 +31,8 @@ from ifds_planner.reference import Altitude, CenterlineField
 
 @dataclass(frozen=True)
 class PIDConfig:
-    kp: float = 0.01  # [rad/m]      tuned: docs/baselines.md
-    ki: float = 0.001  # [rad/(m·s)]
+    kp: float = 0.005  # [rad/m]     tuned: docs/baselines.md
+    ki: float = 0.0  # [rad/(m·s)]
     kd: float = 0.0  # [rad·s/m]
     max_correction: float = 1.0  # [rad]
     integral_limit: float = 200.0  # [m·s]
