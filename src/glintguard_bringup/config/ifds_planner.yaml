@@ -15,7 +15,7 @@ ifds_planner:
       rho: 1.5
       sigma: 1.0
       rho_scales: [0.5, 1.0, 2.0]
-      sigma_values: [0.5, 1.5]
+      sigma_values: [1.0, 2.0]
       speed_scales: [1.0, 0.6]
       enumerated_sides: 2
       max_obstacles: 8

@@ -53,7 +53,7 @@ class MPCConfig:
     rho: float = 1.5  # ρ₀ (Table 1)
     sigma: float = 1.0  # σ₀
     rho_scales: tuple[float, ...] = (0.5, 1.0, 2.0)
-    sigma_values: tuple[float, ...] = (0.5, 1.5)
+    sigma_values: tuple[float, ...] = (1.0, 2.0)  # tuned: docs/baselines.md
     speed_scales: tuple[float, ...] = (1.0, 0.6)
     enumerated_sides: int = 2
     max_obstacles: int = 8
