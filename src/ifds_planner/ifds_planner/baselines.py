@@ -93,8 +93,8 @@ class PidPlanner:
         if not avoiding:
             self._integral = float(np.clip(self._integral + e * env.dt, -c.integral_limit, c.integral_limit))
         correction = np.clip(c.kp * e + c.ki * self._integral + c.kd * de, -c.max_correction, c.max_correction)
-        toward = self.field.toward_goal(state.position, proj, np.array([np.cos(path_course - correction),
-                                                                       np.sin(path_course - correction)]))
+        tracking = path_course - correction
+        toward = self.field.toward_goal(state.position, proj, np.array([np.cos(tracking), np.sin(tracking)]))
         course = float(np.arctan2(toward[1], toward[0]))
         scale = 1.0
         if avoiding:

@@ -101,7 +101,7 @@ def modulated_flow(points: np.ndarray, u: np.ndarray, obs, center: np.ndarray, a
     normal_term = nw / (np.exp(lg / rho) * nn)
     # inside, |Γ|^{1/ρ} < 1 would turn an outward flow back in and trap the vehicle in the safety margin:
     # the normal component becomes outward instead, (1 − Γ)·|nᵀw|, continuous with 0 at the surface
-    normal_term = np.where(g < 1.0, (nw - np.clip(1.0 - g, 0.0, 1.0) * np.abs(nw)) / nn, normal_term)
+    normal_term = np.where(g < 1.0, (nw - (1.0 - g) * np.abs(nw)) / nn, normal_term)
     tangent_term = nw / (np.exp(lg / sigma) * np.sqrt(nn))
     t = tangent(n, np.cos(theta), np.sin(theta))
     weights = obstacle_weights(g)

@@ -78,6 +78,8 @@ class CenterlineField:
         if self.goal is None:
             return horiz
         w = np.clip((proj.s - self._goal_s + self.goal_capture_m) / self.goal_capture_m, 0.0, 1.0)[..., None]
+        if not w.any():  # short of the capture zone (most calls, in the MPC's rollouts too): w = 0
+            return horiz / np.linalg.norm(horiz, axis=-1, keepdims=True)
         to_goal = np.asarray(self.goal) - points[..., :2]
         to_goal = to_goal / np.maximum(np.linalg.norm(to_goal, axis=-1, keepdims=True), 1e-9)
         blend = (1.0 - w) * horiz + w * to_goal

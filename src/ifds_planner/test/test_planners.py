@@ -109,7 +109,7 @@ def test_core_holds_on_stale_state_and_waits_for_a_first_state(straight_river):
 
 
 def test_centerline_field_lateral_correction(straight_river):
-    f = CenterlineField(straight_river, goal=(500.0, 0.0))
+    f = CenterlineField(straight_river)
     for e in (-40.0, -5.0, 0.0, 12.0):
         u = f(np.array([200.0, e, 100.0]))
         course = np.arctan2(u[1], u[0])
