@@ -21,7 +21,9 @@ def test_noise_is_seeded_by_the_scenario():
     sc = generate("sparse", 2)
     a = run_episode(sc, "ifds", SimConfig(noise_sigma_m=2.0)).positions
     b = run_episode(sc, "ifds", SimConfig(noise_sigma_m=2.0)).positions
-    np.testing.assert_array_equal(a, b)
+    # the same noise (a different draw moves metres); numpy 1.26's SIMD reductions can differ in
+    # the last bit between calls (seen here at 3.6e-15 m), so not bit-equality
+    np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-9)
 
 
 def _rows(path):
