@@ -34,3 +34,8 @@ sim_bridge:
         max_altitude: 120.0
         max_speed: 12.0
         polygon: []
+      setpoint_lead_s: 0.1
+      target_lead_s: 0.0  # glintguard fly sets the calibrated response delay (ArduPilot 0.11 s, PX4 0.38 s)
+      send_acceleration: true
+      extra_params: ''  # NAME=VALUE,... set and verified at engagement besides sim_bridge.params.ENGAGE_PARAMS
+      params_timeout_s: 20.0

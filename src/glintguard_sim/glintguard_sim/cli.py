@@ -12,7 +12,8 @@ import time
 from dataclasses import replace
 from pathlib import Path
 
-from glintguard_sim import experiments
+from glintguard_common.vehicle_model import VEHICLES
+from glintguard_sim import calibrate, experiments
 from glintguard_sim.campaign import default_workers, summary_markdown
 from glintguard_sim.closed_loop import ALGORITHMS, SimConfig, sim_config_from_yaml
 from glintguard_sim.fly import FlyConfig, fly
@@ -46,8 +47,11 @@ def _positive_int(text: str) -> int:
 
 
 def _config(args: argparse.Namespace) -> SimConfig:
+    # fly matches the envelope to the autopilot it finds; the simulations to the vehicle they model
+    vehicle = "point_mass" if args.command == "fly" else getattr(args, "vehicle", "ardupilot")
     cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0,
-                    track_obstacles=getattr(args, "track", False), dfaa=not getattr(args, "no_dfaa", False))
+                    track_obstacles=getattr(args, "track", False), dfaa=not getattr(args, "no_dfaa", False),
+                    vehicle=vehicle)
     if getattr(args, "config_dir", None):
         cfg = sim_config_from_yaml(args.config_dir, cfg)
     if getattr(args, "horizon", None):
@@ -60,8 +64,15 @@ def _yaml(p: argparse.ArgumentParser) -> None:
                    help="the nodes' parameter YAML (e.g. src/glintguard_bringup/config): fly with the ROS settings")
 
 
+def _vehicle(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--vehicle", choices=VEHICLES, default="ardupilot",
+                   help="the simulated vehicle: a SITL's calibrated response or the ideal point mass "
+                        "(default %(default)s; docs/bridge.md)")
+
+
 def _common(p: argparse.ArgumentParser, runs: int) -> None:
     _yaml(p)
+    _vehicle(p)
     p.add_argument("--runs", type=_positive_int, default=runs, help="number of seeds (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="first seed (default %(default)s)")
     p.add_argument("--workers", type=_positive_int, default=default_workers(), help="worker processes")
@@ -81,6 +92,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("demo", help="dense family, 10 seeds, all three algorithms")
     p.add_argument("--out", type=Path, default=Path("out/demo"))
     p.add_argument("--workers", type=_positive_int, default=default_workers())
+    _vehicle(p)
 
     p = sub.add_parser("campaign", help="Monte Carlo campaign (paper Table 2)")
     p.add_argument("--scenario", type=_families, required=True, help=f"one or more of {','.join(FAMILIES)}")
@@ -117,6 +129,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--target-log", type=Path, default=None, help="CSV of every position target received")
     _signing(p)
 
+    p = sub.add_parser("calibrate", help="record an autopilot's response to the manoeuvre schedule, or fit the "
+                                         "response model to recordings (docs/bridge.md)")
+    p.add_argument("--connect", help="record: pymavlink connection string of the vehicle")
+    p.add_argument("--autopilot", choices=("auto", "px4", "ardupilot"), default="auto")
+    p.add_argument("--speed", type=float, default=10.0, help="manoeuvre speed V [m/s] (default %(default)s)")
+    p.add_argument("--turn-rate", type=float, default=0.5, help="half-turn rate ω [rad/s] (default %(default)s)")
+    p.add_argument("--altitude", type=float, default=40.0, help="take-off altitude [m] (default %(default)s)")
+    p.add_argument("--set-param", default="", help="NAME=VALUE,... set and verified before engaging")
+    p.add_argument("--fit", type=Path, nargs="+", default=None, help="fit: recording folders (targets/telemetry)")
+    p.add_argument("--validate", type=Path, nargs="*", default=(),
+                   help="fit: folders (e.g. fly --out) whose error is reported, not fitted")
+    p.add_argument("--out", type=Path, required=True, help="record: output folder; fit: model JSON file")
+
     p = sub.add_parser("fly", help="the live pipeline against a MAVLink vehicle (simulator, SITL or real)")
     p.add_argument("--connect", required=True, help="pymavlink connection string, e.g. udpout:127.0.0.1:14540")
     p.add_argument("--autopilot", choices=("auto", "px4", "ardupilot"), default="auto")
@@ -135,6 +160,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, required=True, help="bag directory (must not exist)")
     p.add_argument("--no-dfaa", action="store_true")
     _yaml(p)
+    _vehicle(p)
 
     p = sub.add_parser("replay", help="the node cores on a bag's recorded inputs; their outputs to a new bag")
     p.add_argument("bag", type=Path)
@@ -161,6 +187,9 @@ def main(argv: list[str] | None = None) -> int:
             vehicle = VehicleConfig(boot_s=args.boot_s, position_s=min(2.0, args.boot_s))
             serve_vehicle(args.listen, args.autopilot, vehicle, args.duration,
                           args.target_log, args.key_file, args.allow_unsigned)
+            return 0
+        if args.command == "calibrate":
+            print(json.dumps(calibrate.main(args), indent=1))
             return 0
         cfg = _config(args)
         if args.command == "fly":

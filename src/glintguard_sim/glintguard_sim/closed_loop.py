@@ -13,6 +13,12 @@ With ``dfaa`` (the default) the IFDS+MPC flight also runs the DFAA core at
 every step on the perceived obstacles (no safety margin: W_eff is about what
 the camera sees): its altitude command is the planner's vertical guidance
 term. The baselines fly at the survey altitude, as in the paper.
+
+The vehicle (``vehicle``) is by default the ArduPilot Copter SITL's fitted response
+(``CalibratedVehicle``; "px4" for PX4's, "point_mass" for the older ideal vehicle), and the
+planners' envelope is matched to it (``vehicle_model.matched_envelope``): top speed, cruise
+speed, acceleration, turn rate and flight-path angles the vehicle can follow, as ``glintguard
+fly`` matches it to the real autopilot.
 """
 
 from __future__ import annotations
@@ -28,11 +34,12 @@ from glintguard_common.camera import CAMERAS
 from glintguard_common.params import from_params, load_node_params
 from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
+from glintguard_common.vehicle_model import CALIBRATED, VEHICLES, matched_envelope
 from glintguard_sim import metrics
 from glintguard_sim.coverage import WaterRaster, coverage
 from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import FAMILIES, Scenario
-from glintguard_sim.vehicle import PointMassVehicle
+from glintguard_sim.vehicle import CalibratedVehicle, PointMassVehicle
 from ifds_planner.baselines import IFDSConfig, PIDConfig, PidPlanner, ifds_only_planner
 from ifds_planner.core import CoreConfig, PlannerCore
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
@@ -58,8 +65,13 @@ class SimConfig:
     dfaa: bool = True  # DFAA altitude guidance for ifds_mpc (off: the ablation's fixed altitude)
     dfaa_config: DfaaCoreConfig = field(default_factory=DfaaCoreConfig)
     frame_interval_s: float = 1.0  # camera trigger period for the effective-data rate
+    vehicle: str = "ardupilot"  # "ardupilot" / "px4": the calibrated SITL response; "point_mass": ideal
 
     def __post_init__(self) -> None:
+        if self.vehicle not in VEHICLES:
+            raise ValueError(f"unknown vehicle {self.vehicle!r}; choose from {VEHICLES}")
+        if self.vehicle in CALIBRATED:  # plan only what the vehicle can follow
+            object.__setattr__(self, "envelope", matched_envelope(self.envelope, CALIBRATED[self.vehicle]))
         if self.safety_margin_m < 0 or self.noise_sigma_m < 0:
             raise ValueError("safety_margin_m and noise_sigma_m must be >= 0")
         if self.camera not in CAMERAS:
@@ -194,7 +206,9 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     planner = make_planner(algorithm, scenario, cfg)
     truth = scenario.obstacle_arrays()
     noise_rng = np.random.default_rng([FAMILIES.index(scenario.family), scenario.seed, 17])
-    vehicle = PointMassVehicle(env, initial_state(scenario, env.cruise_speed))
+    start = initial_state(scenario, env.cruise_speed)
+    vehicle = CalibratedVehicle(CALIBRATED[cfg.vehicle], start, lead_s=CALIBRATED[cfg.vehicle].delay_s) \
+        if cfg.vehicle in CALIBRATED else PointMassVehicle(env, start)
     steps = int(round(scenario.time_limit / env.dt))
     rec = np.empty((steps + 1, 5))  # t, x, y, z, yaw
     step_s = np.empty(steps)

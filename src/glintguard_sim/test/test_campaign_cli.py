@@ -91,5 +91,5 @@ def test_dfaa_ablation_descends_in_the_channel_and_climbs_back(tmp_path):
     assert float(on["min_gsd_cm"]) == pytest.approx(0.15 * float(on["min_altitude_m"]), rel=1e-3)
     trace = np.loadtxt(out / "traces" / "dfaa_2.csv", delimiter=",", skiprows=1)
     assert (out / "traces" / "dfaa_2.csv").read_text().startswith("t,z,target_altitude_m,dfaa_active,w_eff_m")
-    assert np.all((trace[:, 1] >= 40.0 - 1e-6) & (trace[:, 1] <= 120.0))
+    assert np.all((trace[:, 1] >= 40.0 - 0.5) & (trace[:, 1] <= 120.0))  # the band, within the vehicle's lag
     assert (out / "plots" / "dfaa_seed2.png").exists()

@@ -2,6 +2,8 @@
 
 Safe fallbacks, never an exception out of ``tick`` and never a NaN setpoint:
 * no valid state yet → no setpoint (nothing to hold);
+* a state older than the tick (telemetry latency, the tick's own phase) is moved on at its
+  velocity to the tick's time before planning, so the plan starts where the vehicle is now;
 * state older than ``state_timeout_s`` or the planner raising → hold: the
   last valid position with zero velocity, status mode "hold";
 * obstacles older than ``obstacle_timeout_s`` are dropped with a warning in
@@ -30,10 +32,13 @@ class CoreConfig:
     safety_margin_m: float = 6.0
     state_timeout_s: float = 0.5
     obstacle_timeout_s: float = 1.0
+    replan_distance_m: float = 5.0  # plan on from the last setpoint's trajectory while the vehicle is this close
 
     def __post_init__(self) -> None:
         if self.safety_margin_m < 0 or self.state_timeout_s <= 0 or self.obstacle_timeout_s <= 0:
             raise ValueError("safety_margin_m must be >= 0 and the timeouts positive")
+        if self.replan_distance_m < 0:
+            raise ValueError("replan_distance_m must be >= 0 (0: always plan from the measured state)")
 
 
 class PlannerCore:
@@ -45,6 +50,7 @@ class PlannerCore:
         self.obstacles = ObstacleArrays.from_obstacles([])
         self.obstacles_stamp = -math.inf
         self.altitude: AltitudeCommand | None = None
+        self.reference: Setpoint | None = None  # the last setpoint: where the plan has the vehicle at its t
 
     def on_state(self, state: UAVState) -> None:
         self.state = state
@@ -73,6 +79,9 @@ class PlannerCore:
             return None
         if now - state.t > self.config.state_timeout_s:
             return self._hold(state, now, f"state is {now - state.t:.2f} s old")
+        if now > state.t:
+            state = UAVState(now, state.position + state.velocity * (now - state.t), state.velocity, state.yaw)
+        state = self._plan_start(state)
         message = ""
         obs = self.obstacles
         if len(obs) and state.t - self.obstacles_stamp > self.config.obstacle_timeout_s:
@@ -90,11 +99,26 @@ class PlannerCore:
         if message:
             status = PlannerStatus(status.mode, status.feasible, status.fallback_active, status.step_time_s,
                                    status.candidates, status.best_cost, message)
-        return PlanResult(Setpoint(sp.t, pos, vel, sp.yaw, sp.yaw_rate), status, result.predicted_path)
+        self.reference = Setpoint(sp.t, pos, vel, sp.yaw, sp.yaw_rate)
+        return PlanResult(self.reference, status, result.predicted_path)
+
+    def _plan_start(self, measured: UAVState) -> UAVState:
+        """Where the plan starts: on the last setpoint's trajectory while the vehicle tracks it within
+        ``replan_distance_m``, else the measured state. Re-planning from the measured velocity of a
+        vehicle that lags its targets (a real autopilot's loops) would only ever ask one step of
+        turn ahead of it, and the turn it flies would be its loops' slow response, not the plan's."""
+        ref, d = self.reference, self.config.replan_distance_m
+        if ref is None or d <= 0 or not 0 <= measured.t - ref.t + self.envelope.dt <= self.config.state_timeout_s:
+            return measured
+        position = ref.position + ref.velocity * (measured.t - ref.t)
+        if np.linalg.norm(position - measured.position) > d:
+            return measured
+        return UAVState(measured.t, position, ref.velocity, ref.yaw)
 
     def _hold(self, state: UAVState, now: float, why: str) -> PlanResult:
         pos = np.array([*state.position[:2], self.envelope.clamp_altitude(float(state.position[2]))])
         sp = Setpoint(now + self.envelope.dt, pos, np.zeros(3), state.yaw)
+        self.reference = None
         return PlanResult(sp, PlannerStatus("hold", False, True, 0.0, 0, math.inf, why), pos[None])
 
 

@@ -14,8 +14,10 @@ obstacles; the other obstacles keep their base side: the side chosen in an
 earlier cycle once the UAV came close (Γ < latch_gamma), else the natural
 side, away from the obstacle's centre as seen now.
 
-Fallback when every candidate is infeasible: slow to ``fallback_speed_scale``
-· V0 along the best-clearance heading, the first-step direction of the
+Fallback when every candidate is infeasible: ``fallback_speed_scale`` · V0
+(absolute: scaling the current speed instead halved it at every fallback cycle
+and stopped a lagging real vehicle in front of the shadow) along the
+best-clearance heading, the first-step direction of the
 candidate with the largest min Γ over the window, re-chosen every cycle;
 reported in the status. ``hold_fallback_heading`` instead holds the heading
 chosen when the fallback began until a feasible candidate exists again. It
@@ -246,11 +248,10 @@ class IfdsMpcPlanner:
                 self._sides[int(oid)] = float(params["theta"][best, j])
         env = self.envelope
         vel = roll.velocities[best, 1]
-        if feasible or not self.config.hold_fallback_heading:
+        if feasible:
             self._fallback_dir = None
-            vel = vel * scale
-        else:
-            if self._fallback_dir is None:
+        else:  # fallback_speed_scale·V0, not of the current speed: repeated fallbacks must not stop the UAV
+            if self._fallback_dir is None or not self.config.hold_fallback_heading:
                 self._fallback_dir = vel / max(float(np.linalg.norm(vel)), 1e-9)
             vel = self._fallback_dir * (scale * env.cruise_speed)
         yaw = float(np.arctan2(vel[1], vel[0]))

@@ -13,6 +13,10 @@ Phases (``Phase``), each transition logged with its reason:
   (sysid, compid); every other system is ignored. Telemetry rates are asked for
   with MAV_CMD_SET_MESSAGE_INTERVAL (ArduPilot sends only what is asked).
 * wait_position → a LOCAL_POSITION_NED (the estimator has a position).
+* params (``sim_bridge.params``): the vehicle's speed/acceleration/jerk limits are read and the
+  engagement settings (``params.ENGAGE_PARAMS``, e.g. PX4 COM_OBL_RC_ACT = 5, plus ``extra_params``) set and
+  verified by the vehicle's echo; a setting that cannot be verified in ``params_timeout_s`` fails
+  the engagement (never fly with an unsafe failsafe), an unread limit is logged and left out.
 * PX4: prestream (hold setpoints > 1 s, PX4 refuses OFFBOARD without them) →
   set_mode OFFBOARD (MAV_CMD_DO_SET_MODE, custom main mode 6) → arm → takeoff
   (a setpoint above the vehicle at the survey altitude) → commanding.
@@ -26,8 +30,11 @@ Phases (``Phase``), each transition logged with its reason:
 * Arming is sent only when ``allow_arming``; otherwise the bridge waits for the
   pilot to arm.
 * commanding: the newest setpoint is streamed at ``stream_hz`` while it is
-  younger than ``setpoint_timeout_s``; then a hold at the position where the
-  vehicle was when the setpoints stopped; after ``hold_mode_timeout_s`` the
+  younger than ``setpoint_timeout_s``, its position moved along its velocity to the
+  send time + ``target_lead_s`` (a planner setpoint's position is where the vehicle should be
+  ``setpoint_lead_s`` after it arrived; ``target_lead_s`` makes up for the autopilot's response
+  delay), with position, velocity and acceleration feed-forward (``send_acceleration``); then a
+  hold at the position where the vehicle was when the setpoints stopped; after ``hold_mode_timeout_s`` the
   autopilot's own hold (PX4 AUTO.LOITER, ArduPilot LOITER) is requested and
   streaming stops (hold_mode). Resuming needs a new engagement (restart).
 * released: the vehicle left OFFBOARD/GUIDED or was disarmed after takeoff
@@ -48,11 +55,14 @@ import numpy as np
 from glintguard_common.state import Setpoint
 from sim_bridge.frames import enu_to_ned, yaw_enu_to_ned
 from sim_bridge.modes import COMMAND_MODE, HOLD_MODE, autopilot_name, mode_request
+from sim_bridge.params import ENGAGE_PARAMS, LIMIT_PARAMS, ParamSync
 from sim_bridge.safety import Geofence, check_setpoint
 from sim_bridge.telemetry import TELEMETRY_RATES, Telemetry
 
 MAV_FRAME_LOCAL_NED = 1
+MAX_ACCEL_FF = 5.0  # [m/s²] bound on the acceleration feed-forward (irregular setpoint arrivals)
 POSITION_VELOCITY_YAW = 0x09C0  # type_mask 2496: ignore acceleration (bits 6–8) and yaw rate (bit 11)
+POSITION_VELOCITY_ACCEL_YAW = 0x0800  # type_mask 2048: ignore only the yaw rate
 MAV_TYPE_GCS, MAV_TYPE_ONBOARD_CONTROLLER = 6, 18
 MAV_AUTOPILOT_INVALID = 8
 MAV_STATE_ACTIVE = 4
@@ -65,6 +75,7 @@ ACK_NAMES = {0: "accepted", 1: "temporarily rejected", 2: "denied", 3: "unsuppor
 class Phase(StrEnum):
     WAIT_VEHICLE = "wait_vehicle"
     WAIT_POSITION = "wait_position"
+    PARAMS = "params"
     PRESTREAM = "prestream"
     SET_MODE = "set_mode"
     ARM = "arm"
@@ -94,6 +105,11 @@ class BridgeConfig:
     takeoff_altitude_m: float = 100.0
     takeoff_tolerance_m: float = 2.0
     geofence: Geofence = field(default_factory=Geofence)
+    setpoint_lead_s: float = 0.1  # a setpoint's position holds this long after it arrives (planner ΔT)
+    target_lead_s: float = 0.0  # targets lead by the autopilot's response delay (docs/bridge.md)
+    send_acceleration: bool = True  # acceleration feed-forward from successive setpoints' velocities
+    extra_params: str = ""  # "NAME=VALUE,..." set and verified at engagement, besides ENGAGE_PARAMS
+    params_timeout_s: float = 20.0
 
     def __post_init__(self) -> None:
         if self.autopilot not in ("auto", "px4", "ardupilot"):
@@ -101,7 +117,7 @@ class BridgeConfig:
         rates = (self.stream_hz, self.heartbeat_hz)
         times = (self.prestream_s, self.setpoint_timeout_s, self.hold_mode_timeout_s, self.link_timeout_s,
                  self.ack_timeout_s, self.max_backoff_s, self.ready_timeout_s, self.takeoff_tolerance_m)
-        if not all(math.isfinite(v) and v > 0 for v in rates + times):
+        if not all(math.isfinite(v) and v > 0 for v in rates + times + (self.params_timeout_s,)):
             raise ValueError("rates, timeouts and tolerances must be positive and finite")
         if self.stream_hz < 2.0:
             raise ValueError("PX4 needs setpoints faster than 2 Hz")
@@ -110,6 +126,23 @@ class BridgeConfig:
         g = self.geofence
         if not g.min_altitude <= self.takeoff_altitude_m <= g.max_altitude:
             raise ValueError("takeoff altitude outside the geofence's altitudes")
+        if not (0 <= self.setpoint_lead_s <= 1 and 0 <= self.target_lead_s <= 1):
+            raise ValueError("setpoint_lead_s and target_lead_s must be in [0, 1] s")
+        self.wanted_params("px4")  # a malformed extra_params is an error now, not at engagement
+
+    def wanted_params(self, autopilot: str) -> dict[str, float]:
+        """The settings to make and verify on ``autopilot`` at engagement."""
+        wanted = dict(ENGAGE_PARAMS[autopilot])
+        for item in filter(None, (p.strip() for p in self.extra_params.split(","))):
+            name, sep, value = (x.strip() for x in item.partition("="))
+            try:
+                number = float(value)
+            except ValueError:
+                number = math.nan
+            if not (sep and name and math.isfinite(number)):
+                raise ValueError(f"extra_params: {item!r} is not NAME=VALUE")
+            wanted[name] = number
+        return wanted
 
 
 @dataclass
@@ -149,14 +182,18 @@ class BridgeCore:
         self.telemetry: Telemetry | None = None
         self.setpoint: Setpoint | None = None
         self.setpoint_rx = -math.inf
+        self.accel_ff = np.zeros(3)  # from the last two setpoints' velocities
+        self.params: ParamSync | None = None
         self.hold_position: np.ndarray | None = None
         self.last_heartbeat = -math.inf
         self.link_ok = False
         self.engaged_at = math.nan
         self.reason = ""
         self.statustexts: deque[str] = deque(maxlen=20)
+        self.round_trips: deque[float] = deque(maxlen=30)  # TIMESYNC round trips [s]
         self.mode_sequence: list[str] = []
         self.rejected = self.clamped = self.sent = 0
+        self.sent_log: list | None = None  # a list: every target sent, (t, p ENU, v ENU, a ENU), is appended
         self._pending: _Pending | None = None
         self._next_heartbeat = self._next_stream = start
         self._next_interval_request = math.inf
@@ -176,7 +213,13 @@ class BridgeCore:
         if checked.reason:
             self.clamped += 1
             self._note(checked.reason)
-        self.setpoint, self.setpoint_rx = checked.setpoint, now
+        sp = checked.setpoint
+        if self.setpoint is not None and 0.0 < now - self.setpoint_rx <= self.config.setpoint_timeout_s:
+            accel = (sp.velocity - self.setpoint.velocity) / (now - self.setpoint_rx)
+            self.accel_ff = accel * min(1.0, MAX_ACCEL_FF / max(float(np.linalg.norm(accel)), 1e-9))
+        else:
+            self.accel_ff = np.zeros(3)
+        self.setpoint, self.setpoint_rx = sp, now
         return True
 
     def handle(self, msg, now: float) -> None:
@@ -196,6 +239,12 @@ class BridgeCore:
             self.last_heartbeat, self.link_ok = now, True
         elif kind == "COMMAND_ACK":
             self._on_ack(msg, now)
+        elif kind == "TIMESYNC" and msg.tc1 != 0 and 0 < now - (msg.ts1 - 1) * 1e-9 < 5.0:
+            self.round_trips.append(now - (msg.ts1 - 1) * 1e-9)  # our own request answered
+        elif kind == "PARAM_VALUE" and self.params is not None:
+            name = self.params.handle(msg)
+            if name is not None:
+                self.log(f"vehicle parameter {name} = {self.params.values[name]:g}")
         elif kind == "STATUSTEXT":
             text = msg.text if isinstance(msg.text, str) else msg.text.decode(errors="replace")
             text = text.rstrip("\x00")
@@ -241,6 +290,8 @@ class BridgeCore:
         if now >= self._next_heartbeat:
             self.mav.heartbeat_send(MAV_TYPE_ONBOARD_CONTROLLER, MAV_AUTOPILOT_INVALID, 0, 0, MAV_STATE_ACTIVE)
             self._next_heartbeat = now + 1.0 / c.heartbeat_hz
+            if self.target is not None:  # TIMESYNC: the link's round trip, for the status
+                self.mav.timesync_send(0, int(now * 1e9) + 1)
         if self.target is not None and self.link_ok and now - self.last_heartbeat > c.link_timeout_s:
             self.link_ok = False
             self._note(f"link lost: no heartbeat for {now - self.last_heartbeat:.1f} s")
@@ -277,8 +328,10 @@ class BridgeCore:
         elif ph == Phase.WAIT_POSITION:
             if t.position is not None:
                 self.hold_position = t.position.copy()
-                nxt = Phase.PRESTREAM if self.autopilot == "px4" else Phase.SET_MODE
-                self._to(nxt, now, "position estimate received")
+                self.params = ParamSync(self.autopilot, c.wanted_params(self.autopilot), LIMIT_PARAMS[self.autopilot])
+                self._to(Phase.PARAMS, now, "position estimate received")
+        elif ph == Phase.PARAMS:
+            self._advance_params(now)
         elif ph == Phase.PRESTREAM:
             if now - self.phase_since >= c.prestream_s:
                 self._to(Phase.SET_MODE, now, f"streamed setpoints for {c.prestream_s:.1f} s")
@@ -312,6 +365,21 @@ class BridgeCore:
             if stale > c.hold_mode_timeout_s:
                 self._to(Phase.HOLD_MODE, now, f"no setpoint for {stale:.1f} s: asking for {HOLD_MODE[self.autopilot]}")
 
+    def _advance_params(self, now: float) -> None:
+        p, c = self.params, self.config
+        unset = [n for n in p.wanted if not p.verified(n)]
+        if not unset and (p.done or now - self.phase_since > c.params_timeout_s):
+            if not p.done:
+                self.log(f"vehicle did not report {p.pending}: planning with the configured envelope")
+            settings = ", ".join(f"{n}={v:g}" for n, v in p.wanted.items()) or "none needed"
+            nxt = Phase.PRESTREAM if self.autopilot == "px4" else Phase.SET_MODE
+            self._to(nxt, now, f"limits read; settings verified ({settings})")
+        elif now - self.phase_since > c.params_timeout_s:
+            have = {n: p.values.get(n) for n in unset}
+            self._to(Phase.FAILED, now, f"could not set and verify {unset} (vehicle reports {have}): not engaging")
+        else:
+            p.send_due(self.mav, self.target, now)
+
     def _stream(self, now: float) -> None:
         """Targets go out only while engaging (PX4) or commanding, at ``stream_hz``."""
         c, ph = self.config, self.phase
@@ -320,7 +388,10 @@ class BridgeCore:
             return
         if ph == Phase.COMMANDING and self.hold_position is None and self.setpoint is not None:
             sp = self.setpoint
-            self._send_target(now, sp.position, sp.velocity, sp.yaw)
+            ahead = now + c.target_lead_s - self.setpoint_rx - c.setpoint_lead_s
+            accel = self.accel_ff if c.send_acceleration else None
+            moved = check_setpoint(sp.position + sp.velocity * ahead, sp.velocity, sp.yaw, 0.0, now, c.geofence)
+            self._send_target(now, moved.setpoint.position, sp.velocity, sp.yaw, accel)  # still in the fence
             return
         if self.hold_position is None:
             self.hold_position = self.telemetry.position.copy()
@@ -331,11 +402,17 @@ class BridgeCore:
                 return  # ArduPilot climbs on NAV_TAKEOFF; a target now would cancel it
         self._send_target(now, hold, np.zeros(3), self.telemetry.yaw)
 
-    def _send_target(self, now: float, position: np.ndarray, velocity: np.ndarray, yaw: float) -> None:
+    def _send_target(self, now: float, position: np.ndarray, velocity: np.ndarray, yaw: float,
+                     accel: np.ndarray | None = None) -> None:
+        """One target; ``accel`` None: position and velocity only (a hold, a takeoff)."""
         p, v = enu_to_ned(position), enu_to_ned(velocity)
+        a = np.zeros(3) if accel is None else enu_to_ned(accel)
+        if self.sent_log is not None:
+            self.sent_log.append((now, *position, *velocity, *(np.zeros(3) if accel is None else accel)))
+        mask = POSITION_VELOCITY_YAW if accel is None else POSITION_VELOCITY_ACCEL_YAW
         ms = int((now - self.start) * 1000) & 0xFFFFFFFF
-        self.mav.set_position_target_local_ned_send(ms, *self.target, MAV_FRAME_LOCAL_NED, POSITION_VELOCITY_YAW,
-                                                    *p, *v, 0.0, 0.0, 0.0, float(yaw_enu_to_ned(yaw)), 0.0)
+        self.mav.set_position_target_local_ned_send(ms, *self.target, MAV_FRAME_LOCAL_NED, mask,
+                                                    *p, *v, *a, float(yaw_enu_to_ned(yaw)), 0.0)
         self.sent += 1
 
     # -- helpers ----------------------------------------------------------------------

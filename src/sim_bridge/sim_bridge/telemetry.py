@@ -28,6 +28,7 @@ class Telemetry:
     velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
     yaw: float = 0.0  # ENU, from +x (east)
     position_time: float = -math.inf  # local clock of the last LOCAL_POSITION_NED
+    boot_s: float = math.nan  # the autopilot's own clock (time_boot_ms) of that message
     mode: str = "UNKNOWN"
     armed: bool = False
     latitude: float = math.nan
@@ -46,6 +47,7 @@ class Telemetry:
             self.position = ned_to_enu(np.array(values[:3]))
             self.velocity = ned_to_enu(np.array(values[3:]))
             self.position_time = now
+            self.boot_s = msg.time_boot_ms * 1e-3
             return True
         if kind == "ATTITUDE" and math.isfinite(msg.yaw):
             self.yaw = float(yaw_ned_to_enu(msg.yaw))

@@ -21,13 +21,18 @@ It is a test peer, not a flight controller. What it does:
 * MAV_CMD_NAV_TAKEOFF (ArduPilot, GUIDED, armed): climbs to param7.
 * PX4 offboard loss: in OFFBOARD with no setpoint for ``offboard_loss_s``
   (COM_OF_LOSS_T, 1 s) → AUTO.LOITER failsafe with a STATUSTEXT.
-* SET_POSITION_TARGET_LOCAL_NED (frame LOCAL_NED, position + velocity + yaw)
-  flown by a point mass: velocity = feed-forward + k·(position error),
-  horizontal speed ≤ 12 m/s, vertical ≤ 5 m/s, acceleration ≤ 4 m/s²; the
+* SET_POSITION_TARGET_LOCAL_NED (frame LOCAL_NED, position + velocity + yaw, with or
+  without acceleration feed-forward) flown by the flavour's calibrated response
+  (``glintguard_common.vehicle_model.CALIBRATED``: the SITL's delay, loop gains and
+  limits), or with ``ideal`` by a point mass: velocity = feed-forward + k·(position
+  error), horizontal speed ≤ 12 m/s, vertical ≤ 5 m/s, acceleration ≤ 4 m/s²; the
   ground at z = 0; hold modes hold the position where they began.
 * MAV_CMD_SET_MESSAGE_INTERVAL sets the telemetry rates (LOCAL_POSITION_NED,
   ATTITUDE, GLOBAL_POSITION_INT, SYS_STATUS); PX4 streams them by default,
   ArduPilot only once asked. Every command gets a COMMAND_ACK.
+* Parameters: PARAM_REQUEST_READ and PARAM_SET answered with PARAM_VALUE for the
+  bridge's limit and safety parameters (PX4 integers byte-encoded, as PX4 does);
+  ``frozen_params`` are never changed (a vehicle refusing a setting).
 * Messages addressed to another system are ignored.
 
 Not emulated: EKF, attitude dynamics, wind, RC input, parameters, missions,
@@ -42,6 +47,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from glintguard_common.vehicle_model import CALIBRATED, ModelVehicle
+from sim_bridge.frames import enu_to_ned, ned_to_enu
 from sim_bridge.modes import (
     MAV_AUTOPILOT_ARDUPILOTMEGA,
     MAV_AUTOPILOT_PX4,
@@ -50,6 +57,7 @@ from sim_bridge.modes import (
     decode_mode,
     encode_mode,
 )
+from sim_bridge.params import ENGAGE_PARAMS, LIMIT_PARAMS, MAV_PARAM_TYPE_REAL32, decode_value, encode_value
 
 MAV_TYPE_QUADROTOR, MAV_STATE_STANDBY, MAV_STATE_ACTIVE = 2, 3, 4
 CMD_ARM, CMD_SET_MODE, CMD_TAKEOFF, CMD_MESSAGE_INTERVAL = 400, 176, 22, 511
@@ -73,7 +81,8 @@ class VehicleConfig:
     home_lat: float = 30.5
     home_lon: float = 114.3
     home_alt: float = 20.0
-
+    frozen_params: tuple[str, ...] = ()
+    ideal: bool = False  # True: the point mass instead of the calibrated response
 
     def __post_init__(self) -> None:
         if not 0 <= self.position_s <= self.boot_s:
@@ -96,6 +105,8 @@ class VehicleSim:
         self.pos, self.vel = np.zeros(3), np.zeros(3)  # NED
         self.yaw = 0.0  # NED
         self.target: tuple[np.ndarray, np.ndarray, float] | None = None
+        self.target_accel, self.target_stamp = np.zeros(3), start
+        self.model = None if self.config.ideal else ModelVehicle(CALIBRATED[flavour], start, np.zeros(3))
         self.hold: np.ndarray | None = None
         self.setpoint_times: list[float] = []
         self.rates = dict(DEFAULT_RATES[flavour])
@@ -103,6 +114,9 @@ class VehicleSim:
         self._last_step = start
         self.takeoff_alt = math.nan
         self.received_targets = 0
+        self.params = {name: 0.0 for name in LIMIT_PARAMS[flavour]}
+        self.params.update({name: 0.0 for name, _ in ENGAGE_PARAMS[flavour]})  # PX4's defaults: 0
+        self.params.update({"MPC_XY_VEL_MAX": 12.0, "MPC_ACC_HOR": 4.0, "WPNAV_SPEED": 1200.0, "WPNAV_ACCEL": 400.0})
 
     # -- commands ---------------------------------------------------------------------
     def handle(self, msg, now: float) -> None:
@@ -114,6 +128,8 @@ class VehicleSim:
         if kind == "COMMAND_LONG":
             result = self._command(msg, now)
             self.mav.command_ack_send(msg.command, result, 0, 0, msg.get_srcSystem(), msg.get_srcComponent())
+        elif kind in ("PARAM_REQUEST_READ", "PARAM_SET"):
+            self._param(msg)
         elif kind == "SET_POSITION_TARGET_LOCAL_NED" and msg.coordinate_frame == 1:
             values = (msg.x, msg.y, msg.z, msg.vx, msg.vy, msg.vz, msg.yaw)
             if all(math.isfinite(v) for v in values):
@@ -122,7 +138,21 @@ class VehicleSim:
                 self.received_targets += 1
                 if self.mode in ("OFFBOARD", "GUIDED") and self.armed:
                     self.target = (np.array(values[:3]), np.array(values[3:6]), values[6])
-                    self.hold = None
+                    use_accel = not msg.type_mask & 0x1C0 and all(map(math.isfinite, (msg.afx, msg.afy, msg.afz)))
+                    self.target_accel = np.array([msg.afx, msg.afy, msg.afz]) if use_accel else np.zeros(3)
+                    self.target_stamp, self.hold = now, None
+
+    def _param(self, msg) -> None:
+        name = msg.param_id if isinstance(msg.param_id, str) else msg.param_id.decode()
+        name = name.rstrip("\x00")
+        if name not in self.params:
+            return  # PX4 and ArduPilot stay silent about unknown names
+        ptype = 6 if self.flavour == "px4" and name in dict(ENGAGE_PARAMS["px4"]) else MAV_PARAM_TYPE_REAL32
+        if msg.get_type() == "PARAM_SET" and name not in self.config.frozen_params:
+            self.params[name] = decode_value(self.flavour, msg.param_value, ptype)
+        index = list(self.params).index(name)
+        self.mav.param_value_send(name.encode(), encode_value(self.flavour, self.params[name], ptype), ptype,
+                                  len(self.params), index)
 
     def _text(self, text: str, severity: int = SEVERITY_WARNING) -> None:
         self.mav.statustext_send(severity, text.encode()[:50])
@@ -191,7 +221,10 @@ class VehicleSim:
             if self.flavour == "ardupilot" and self.mode_changed_in_boot:
                 self.mode = self.initial_mode  # ArduPilot re-applies its initial mode at the end of boot
         self._failsafes(now)
-        self._fly(dt)
+        if self.model is None:
+            self._fly(dt)
+        else:
+            self._fly_model(now)
         if now >= self._next.get("HEARTBEAT", -math.inf):
             self._next["HEARTBEAT"] = now + 1.0
             base = MAV_MODE_FLAG_CUSTOM_MODE_ENABLED | (MAV_MODE_FLAG_SAFETY_ARMED if self.armed else 0)
@@ -241,6 +274,23 @@ class VehicleSim:
             self.pos[2], self.vel[2] = 0.0, min(self.vel[2], 0.0)
         if np.hypot(self.vel[0], self.vel[1]) > 0.5 and self.target is not None and self.hold is None:
             self.yaw = math.atan2(self.vel[1], self.vel[0])
+
+    def _fly_model(self, now: float) -> None:
+        """The calibrated response (ENU inside the model) to the target, the hold or nothing."""
+        m = self.model
+        if not self.armed:
+            m.reset(now, ned_to_enu(self.pos))  # on the ground, at rest
+        elif self.hold is not None:
+            m.command(now, ned_to_enu(self.hold), np.zeros(3))
+        elif self.target is not None:
+            pos, vel, yaw = self.target
+            m.command(self.target_stamp, ned_to_enu(pos), ned_to_enu(vel), ned_to_enu(self.target_accel))
+            self.yaw = yaw
+        m.advance(now)
+        self.pos, self.vel = enu_to_ned(m.position), enu_to_ned(m.velocity)
+        if self.pos[2] > 0.0:  # the ground (NED z down)
+            self.pos[2], self.vel[2] = 0.0, min(self.vel[2], 0.0)
+            m.p[2], m.v[2] = 0.0, max(m.v[2], 0.0)
 
     def _telemetry(self, name: str, now: float) -> None:
         ms = int((now - self.start) * 1000) & 0xFFFFFFFF

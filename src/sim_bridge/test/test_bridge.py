@@ -23,7 +23,8 @@ def _commands(pair, command):
 def test_px4_prestreams_then_offboard_then_arms_and_takes_off(make_pair):
     pair = make_pair("px4")
     pair.run_until("commanding", each=planner_feed)
-    assert _phases(pair.log) == ["wait_position", "prestream", "set_mode", "arm", "takeoff", "commanding"]
+    assert _phases(pair.log) == ["wait_position", "params", "prestream", "set_mode", "arm", "takeoff",
+                                 "commanding"]
     first_target = pair.targets()[0][0]
     assert _commands(pair, CMD_SET_MODE)[0] - first_target >= 1.0  # > 1 s of setpoints before OFFBOARD
     assert pair.vehicle.mode == "OFFBOARD" and pair.vehicle.armed

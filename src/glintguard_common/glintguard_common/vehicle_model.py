@@ -1,0 +1,161 @@
+"""A multirotor under its autopilot's position controller: the response to our targets.
+
+What the autopilot does with a SET_POSITION_TARGET_LOCAL_NED (position p_t, velocity v_t and
+acceleration a_t feed-forward), as a cascade with the limits both PX4 and ArduPilot apply:
+
+    v_cmd = v_t + k_pos·(p_t − p)              |v_cmd,xy| ≤ v_max,xy, −v_descent ≤ v_cmd,z ≤ v_climb
+    a_cmd = a_t + k_vel·(v_cmd − v)            |a_cmd,xy| ≤ a_max,xy, |a_cmd,z| ≤ a_max,z
+    ȧ     = clip((a_cmd − a)/h, |·| ≤ j_max)    (jerk limit; h the integration step)
+    v̇ = a,  ṗ = v
+
+and every target takes effect ``delay_s`` after it is sent (estimator, control and transport
+delays together). The parameters are fitted per autopilot against its SITL
+(``glintguard calibrate``, ``glintguard_sim.calibrate``; docs/bridge.md has the fit and its error
+on whole dense flights). ``CALIBRATED`` holds those fits; ``POINT_MASS`` is the older ideal
+vehicle's limits (no delay, stiff loops) for comparison.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import asdict, dataclass, replace
+
+import numpy as np
+
+from glintguard_common.state import FlightEnvelope
+
+
+@dataclass(frozen=True)
+class ResponseModel:
+    delay_s: float = 0.1
+    k_pos: float = 1.0  # [1/s]
+    k_vel: float = 2.0  # [1/s]
+    max_speed_xy: float = 12.0  # [m/s]
+    max_climb: float = 2.5  # [m/s] (ArduPilot WPNAV_SPEED_UP, PX4 MPC_Z_VEL_MAX_UP)
+    max_descent: float = 1.5  # [m/s] (ArduPilot WPNAV_SPEED_DN, PX4 MPC_Z_VEL_MAX_DN)
+    max_accel_xy: float = 4.0  # [m/s²]
+    max_accel_z: float = 3.0
+    max_jerk: float = 20.0  # [m/s³]
+    step_s: float = 0.02  # integration step
+
+    def __post_init__(self) -> None:
+        values = asdict(self)
+        if not all(math.isfinite(v) and v > 0 for k, v in values.items() if k != "delay_s"):
+            raise ValueError(f"response model parameters must be positive and finite: {values}")
+        if not 0 <= self.delay_s <= 2.0:
+            raise ValueError("delay_s must be in [0, 2] s")
+
+
+def _clip_norm(x: float, y: float, limit: float) -> tuple[float, float]:
+    n = math.hypot(x, y)
+    return (x * limit / n, y * limit / n) if n > limit else (x, y)
+
+
+class ModelVehicle:
+    """The response model integrated in time; targets queued by the time they take effect.
+
+    A target is (p_t, v_t, a_t) valid at its stamp: between targets the position target moves
+    along v_t, as both autopilots propagate it.
+    """
+
+    def __init__(self, model: ResponseModel, t: float, position, velocity=(0.0, 0.0, 0.0)) -> None:
+        self.model = model
+        self.reset(t, position, velocity)
+
+    def reset(self, t: float, position, velocity=(0.0, 0.0, 0.0)) -> None:
+        """At ``t``, at ``position`` with ``velocity``, no acceleration and no target."""
+        self.t = float(t)
+        self.p = [float(v) for v in position]
+        self.v = [float(v) for v in velocity]
+        self.a = [0.0, 0.0, 0.0]
+        self._queue: deque = deque()
+        self._target: tuple | None = None  # (stamp, p, v, a) in effect
+
+    def command(self, t: float, position, velocity, accel=(0.0, 0.0, 0.0)) -> None:
+        """A target sent at ``t`` (positions valid at ``t``)."""
+        self._queue.append((t + self.model.delay_s, t, tuple(map(float, position)), tuple(map(float, velocity)),
+                            tuple(map(float, accel))))
+
+    def advance(self, t_end: float) -> None:
+        m, h = self.model, self.model.step_s
+        p, v, a = self.p, self.v, self.a
+        while self.t < t_end - 1e-9:
+            dt = min(h, t_end - self.t)
+            while self._queue and self._queue[0][0] <= self.t + 1e-9:
+                _, stamp, tp, tv, ta = self._queue.popleft()
+                self._target = (stamp, tp, tv, ta)
+            if self._target is None:
+                tp, tv, ta, lead = tuple(p), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0
+            else:
+                stamp, tp, tv, ta = self._target
+                lead = self.t - (stamp + m.delay_s)  # the target has moved on since it was stamped
+            vc = [tv[i] + m.k_pos * (tp[i] + tv[i] * lead - p[i]) for i in range(3)]
+            vc[0], vc[1] = _clip_norm(vc[0], vc[1], m.max_speed_xy)
+            vc[2] = min(max(vc[2], -m.max_descent), m.max_climb)
+            ac = [ta[i] + m.k_vel * (vc[i] - v[i]) for i in range(3)]
+            ac[0], ac[1] = _clip_norm(ac[0], ac[1], m.max_accel_xy)
+            ac[2] = min(max(ac[2], -m.max_accel_z), m.max_accel_z)
+            da = [ac[i] - a[i] for i in range(3)]
+            dn = math.sqrt(da[0] ** 2 + da[1] ** 2 + da[2] ** 2)
+            scale = min(1.0, m.max_jerk * dt / dn) if dn > 0 else 1.0
+            for i in range(3):
+                a[i] += da[i] * scale
+                v[i] += a[i] * dt
+                p[i] += v[i] * dt
+            self.t += dt
+
+    @property
+    def position(self) -> np.ndarray:
+        return np.array(self.p)
+
+    @property
+    def velocity(self) -> np.ndarray:
+        return np.array(self.v)
+
+
+def replay(model: ResponseModel, targets: np.ndarray, times: np.ndarray, position, velocity) -> np.ndarray:
+    """Positions (len(times), 3) of a model vehicle driven by ``targets`` rows
+    (t, p[3], v[3], a[3]), starting at ``times[0]`` from ``position``, ``velocity``."""
+    veh = ModelVehicle(model, times[0], position, velocity)
+    out = np.empty((len(times), 3))
+    k = 0
+    for i, t in enumerate(times):
+        while k < len(targets) and targets[k, 0] <= t:
+            row = targets[k]
+            veh.advance(row[0])
+            veh.command(row[0], row[1:4], row[4:7], row[7:10])
+            k += 1
+        veh.advance(t)
+        out[i] = veh.p
+    return out
+
+
+# fitted by ``glintguard calibrate --fit`` to the SITLs of ../shared/sitl flying the manoeuvre schedule
+# at the matched envelope (docs/bridge.md, "The calibrated model"; recordings in glintguard_sim/data/sitl):
+# ArduCopter 4.7.0-dev with WPNAV_SPEED 1200, WPNAV_ACCEL 500, PSC_JERK_XY 20 (RMS 0.58 m over the schedule); PX4 1.15.4
+# SIH (RMS 1.28 m; its acceleration limit was never reached, so max_accel_xy is loosely determined).
+# Climb and descent limits are the autopilots' reported WPNAV_SPEED_UP/DN and MPC_Z_VEL_MAX_UP/DN.
+CALIBRATED: dict[str, ResponseModel] = {
+    "ardupilot": ResponseModel(delay_s=0.106, k_pos=0.854, k_vel=1.656, max_speed_xy=9.59, max_climb=2.5,
+                               max_descent=1.5, max_accel_xy=3.86, max_jerk=57.1),
+    "px4": ResponseModel(delay_s=0.381, k_pos=0.723, k_vel=1.557, max_speed_xy=9.98, max_climb=3.0,
+                         max_descent=1.5, max_accel_xy=13.15, max_jerk=89.1),
+}
+VEHICLES = ("point_mass", "ardupilot", "px4")
+MARGIN = 0.8  # the planner asks at most this fraction of the vehicle's speed and acceleration
+
+
+def matched_envelope(envelope: FlightEnvelope, model: ResponseModel, margin: float = MARGIN) -> FlightEnvelope:
+    """The envelope the vehicle can follow: speeds up to its top speed, cruise at most ``margin`` of
+    it (room to catch up), acceleration at most ``margin`` of its own, and a turn rate whose
+    centripetal acceleration ω·V0 stays within that, and flight-path angles the climb and descent
+    limits allow at cruise speed. Never loosens ``envelope``; idempotent."""
+    cruise = min(envelope.cruise_speed, margin * model.max_speed_xy)
+    accel = min(envelope.max_acceleration, margin * model.max_accel_xy)
+    return replace(envelope, max_speed=min(envelope.max_speed, model.max_speed_xy), cruise_speed=cruise,
+                   max_acceleration=accel, max_turn_rate=min(envelope.max_turn_rate, accel / cruise),
+                   min_flight_path_angle=max(envelope.min_flight_path_angle,
+                                             -math.atan(margin * model.max_descent / cruise)),
+                   max_flight_path_angle=min(envelope.max_flight_path_angle,
+                                             math.atan(margin * model.max_climb / cruise)))
