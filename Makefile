@@ -4,6 +4,7 @@
 #               .venv-jazzy with Ubuntu 24.04's numpy 1.26 / scipy 1.11 (constraints-jazzy.txt)
 #   make bench  speed targets (MPC step, scaling in N and K)
 #   make campaign  the full Monte Carlo campaign (dense + sparse, 50 seeds, 3 algorithms)
+#   make sitl-campaign  dense missions against the real ArduPilot / PX4 SITLs, compared with the simulation
 
 PYTHON ?= python3
 VENV   ?= .venv
@@ -15,7 +16,7 @@ NODES  := $(wildcard src/*/*/node.py)
 JSTAMP := $(JAZZY)/.installed
 PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/sim_bridge src/glintguard_sim
 
-.PHONY: demo test test-jazzy typecheck bench campaign tune clean
+.PHONY: demo test test-jazzy typecheck bench campaign sitl-campaign tune clean
 
 $(STAMP): requirements-dev.txt $(wildcard src/*/setup.py)
 	$(PYTHON) -m venv $(VENV)
@@ -62,6 +63,10 @@ bench: $(STAMP)
 
 campaign: $(STAMP)
 	time $(VENV)/bin/glintguard campaign --scenario dense,sparse --runs 50 --seed 0 --workers 2 --out out/campaign
+
+# dense missions against the real ArduPilot and PX4 SITLs of ../shared/sitl (real time, ~40 min)
+sitl-campaign: $(STAMP)
+	time $(VENV)/bin/glintguard sitl-campaign --runs 10 --seed 0 --out out/sitl-campaign
 
 tune: $(STAMP)
 	$(PY) bench/tune_baselines.py

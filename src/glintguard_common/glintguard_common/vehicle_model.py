@@ -5,11 +5,13 @@ acceleration a_t feed-forward), as a cascade with the limits both PX4 and ArduPi
 
     v_cmd = v_t + k_pos·(p_t − p)              |v_cmd,xy| ≤ v_max,xy, −v_descent ≤ v_cmd,z ≤ v_climb
     a_cmd = a_t + k_vel·(v_cmd − v)            |a_cmd,xy| ≤ a_max,xy, |a_cmd,z| ≤ a_max,z
+                                               (a_t dropped on an axis whose v_cmd saturates)
     ȧ     = clip((a_cmd − a)/h, |·| ≤ j_max)    (jerk limit; h the integration step)
     v̇ = a,  ṗ = v
 
 and every target takes effect ``delay_s`` after it is sent (estimator, control and transport
-delays together). The parameters are fitted per autopilot against its SITL
+delays together): the whole response is shifted, so a target moving at v is followed ``delay_s``·v
+behind, which is what the bridge's ``target_lead_s`` makes up for. The parameters are fitted per autopilot against its SITL
 (``glintguard calibrate``, ``glintguard_sim.calibrate``; docs/bridge.md has the fit and its error
 on whole dense flights). ``CALIBRATED`` holds those fits; ``POINT_MASS`` is the older ideal
 vehicle's limits (no delay, stiff loops) for comparison.
@@ -91,9 +93,13 @@ class ModelVehicle:
                 stamp, tp, tv, ta = self._target
                 lead = self.t - (stamp + m.delay_s)  # the target has moved on since it was stamped
             vc = [tv[i] + m.k_pos * (tp[i] + tv[i] * lead - p[i]) for i in range(3)]
-            vc[0], vc[1] = _clip_norm(vc[0], vc[1], m.max_speed_xy)
-            vc[2] = min(max(vc[2], -m.max_descent), m.max_climb)
-            ac = [ta[i] + m.k_vel * (vc[i] - v[i]) for i in range(3)]
+            ff = list(ta)
+            if math.hypot(vc[0], vc[1]) > m.max_speed_xy:  # a saturated velocity command drops the feed-forward
+                vc[0], vc[1] = _clip_norm(vc[0], vc[1], m.max_speed_xy)
+                ff[0] = ff[1] = 0.0
+            if not -m.max_descent <= vc[2] <= m.max_climb:
+                vc[2], ff[2] = min(max(vc[2], -m.max_descent), m.max_climb), 0.0
+            ac = [ff[i] + m.k_vel * (vc[i] - v[i]) for i in range(3)]
             ac[0], ac[1] = _clip_norm(ac[0], ac[1], m.max_accel_xy)
             ac[2] = min(max(ac[2], -m.max_accel_z), m.max_accel_z)
             da = [ac[i] - a[i] for i in range(3)]

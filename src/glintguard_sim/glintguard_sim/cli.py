@@ -13,7 +13,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from glintguard_common.vehicle_model import VEHICLES
-from glintguard_sim import calibrate, experiments
+from glintguard_sim import calibrate, experiments, sitl_campaign
 from glintguard_sim.campaign import default_workers, summary_markdown
 from glintguard_sim.closed_loop import ALGORITHMS, SimConfig, sim_config_from_yaml
 from glintguard_sim.fly import FlyConfig, fly
@@ -154,6 +154,16 @@ def build_parser() -> argparse.ArgumentParser:
     _signing(p)
     _yaml(p)
 
+    p = sub.add_parser("sitl-campaign", help="dense missions against the real ArduPilot and PX4 SITLs, compared "
+                                             "with the calibrated simulation (docs/bridge.md)")
+    p.add_argument("--runs", type=_positive_int, default=10, help="number of seeds (default %(default)s)")
+    p.add_argument("--seed", type=int, default=0, help="first seed (default %(default)s)")
+    p.add_argument("--autopilots", default="ardupilot,px4", help="comma-separated (default %(default)s)")
+    p.add_argument("--ardupilot-lanes", type=_positive_int, default=2,
+                   help="ArduPilot SITL instances flying at once (default %(default)s)")
+    p.add_argument("--out", type=Path, required=True)
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
     p = sub.add_parser("record", help="a simulated mission as a rosbag2 (MCAP) bag with every topic of the graph")
     p.add_argument("--scenario", choices=FAMILIES, default="dense")
     p.add_argument("--seed", type=int, default=0)
@@ -188,12 +198,22 @@ def main(argv: list[str] | None = None) -> int:
             serve_vehicle(args.listen, args.autopilot, vehicle, args.duration,
                           args.target_log, args.key_file, args.allow_unsigned)
             return 0
+        if args.command == "sitl-campaign":
+            autopilots = tuple(a.strip() for a in args.autopilots.split(",") if a.strip())
+            if not autopilots or set(autopilots) - {"ardupilot", "px4"}:
+                raise ValueError(f"--autopilots takes ardupilot and/or px4, got {args.autopilots!r}")
+            table = sitl_campaign.run(list(range(args.seed, args.seed + args.runs)), args.out, autopilots,
+                                      args.ardupilot_lanes, not args.quiet)
+            print(sitl_campaign.markdown(table))
+            print(f"wrote {args.out}/runs.csv, summary.csv, summary.md, flights/ in {time.perf_counter() - t0:.0f} s")
+            return 0
         if args.command == "calibrate":
             print(json.dumps(calibrate.main(args), indent=1))
             return 0
         cfg = _config(args)
         if args.command == "fly":
-            summary = fly(generate(args.scenario, args.seed), FlyConfig(
+            cruise = SimConfig(vehicle=args.autopilot).envelope.cruise_speed if args.autopilot != "auto" else 10.0
+            summary = fly(generate(args.scenario, args.seed, cruise), FlyConfig(
                 args.connect, args.autopilot, allow_arming=not args.no_arm, key_file=args.key_file,
                 allow_unsigned=args.allow_unsigned, engage_timeout_s=args.engage_timeout, dfaa=not args.no_dfaa),
                 args.out, cfg)

@@ -42,7 +42,7 @@ from glintguard_sim.scenario import Scenario
 from ifds_planner.core import CoreConfig, PlannerCore
 from sim_bridge.bridge import BridgeConfig, BridgeCore, Phase
 from sim_bridge.params import speed_limits
-from sim_bridge.runtime import BridgeNodeConfig, BridgeRuntime
+from sim_bridge.runtime import BridgeLoop, BridgeNodeConfig, BridgeRuntime
 from sim_bridge.safety import Geofence
 
 
@@ -93,27 +93,31 @@ def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = N
     core = None
     dfaa = DfaaCore(scenario.river, CAMERAS[sim.camera], sim.dfaa_config) if cfg.dfaa else None
     truth = scenario.obstacle_arrays()
-    rows, sends, tel_rows, last_tel, plan_s, fallbacks = [], [], [], -math.inf, [], 0
+    rows, tel_rows, last_tel, plan_s, fallbacks = [], [], -math.inf, [], 0
     mission_start = stop_at = hold_at = math.nan
-    next_plan, sent_before = 0.0, 0
+    next_plan = 0.0
     deadline = cfg.engage_timeout_s + scenario.time_limit
+    loop = BridgeLoop(runtime, lambda: time.monotonic() - t0)
+    loop.start()
     try:
         while True:
+            time.sleep(0.002)
             now = time.monotonic() - t0
-            status = runtime.poll(now)
-            if bridge.sent > sent_before and status.phase == Phase.COMMANDING:
-                sends.append(now)
-            sent_before = bridge.sent
-            tel = bridge.telemetry
+            with loop.lock:  # a snapshot of the bridge; planning happens outside the lock
+                status = bridge.status(now)
+                tel = bridge.telemetry
+                if tel is not None:
+                    tel = replace(tel, position=None if tel.position is None else tel.position.copy())
             if not math.isnan(mission_start) and tel.position_time != last_tel:
                 last_tel = tel.position_time
                 tel_rows.append((tel.position_time, tel.boot_s, *tel.position, *tel.velocity))
             if status.phase == Phase.COMMANDING and math.isnan(mission_start):
                 mission_start = now
-                bridge.sent_log.clear()  # targets.csv and telemetry.csv cover the mission
-                sim = _matched(sim, bridge)
+                with loop.lock:
+                    bridge.sent_log.clear()  # targets.csv and telemetry.csv cover the mission
+                    sim = _matched(sim, bridge)
+                    bridge.config = replace(bridge.config, target_lead_s=CALIBRATED[bridge.autopilot].delay_s)
                 env = sim.envelope
-                bridge.config = replace(bridge.config, target_lead_s=CALIBRATED[bridge.autopilot].delay_s)
                 core = PlannerCore(make_planner("ifds_mpc", scenario, sim), env,
                                    CoreConfig(safety_margin_m=sim.safety_margin_m))
                 log(f"fly: mission clock starts ({scenario.family} seed {scenario.seed}); envelope matched to "
@@ -152,9 +156,10 @@ def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = N
                 if dfaa is not None:
                     dfaa.on_planner_status(result.status.feasible, result.status.fallback_active)
                 sp = result.setpoint
-                bridge.set_setpoint(Setpoint(now, sp.position - origin, sp.velocity, sp.yaw), now)
-            time.sleep(0.002)
+                with loop.lock:
+                    bridge.set_setpoint(Setpoint(now, sp.position - origin, sp.velocity, sp.yaw), now)
     finally:
+        loop.stop()
         runtime.close()
     targets = np.array(bridge.sent_log).reshape(-1, 10)
     tel = np.array(tel_rows).reshape(-1, 8)
@@ -162,7 +167,7 @@ def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = N
     tel[:, 2:5] += origin
     np.savetxt(out / "targets.csv", targets, delimiter=",", header=TARGET_HEADER, comments="", fmt="%.6f")
     np.savetxt(out / "telemetry.csv", tel, delimiter=",", header=TELEMETRY_HEADER, comments="", fmt="%.6f")
-    summary = _summarise(scenario, bridge, rows, sends, stop_at, hold_at, out, now)
+    summary = _summarise(scenario, bridge, rows, list(targets[:, 0]), stop_at, hold_at, out, now)
     if len(rows) > 1:  # the campaign's metrics of the flown trajectory (docs/metrics.md)
         traj = np.array(rows)
         episode = Episode(scenario, "ifds_mpc", traj[:, 0], traj[:, 1:4], traj[:, 4:7], traj[:, 7],

@@ -58,10 +58,10 @@ def test_reaches_the_goal_without_collision(flights, flavour):
 
 
 @pytest.mark.parametrize("flavour", FLAVOURS)
-def test_setpoints_stream_at_10_hz_without_gaps(flights, flavour):
+def test_setpoints_stream_at_20_hz_without_gaps(flights, flavour):
     summary, _, _ = flights[flavour]
-    assert summary["setpoint_rate_hz"] >= 10.0
-    assert summary["max_setpoint_gap_s"] <= 0.3
+    assert summary["setpoint_rate_hz"] >= 19.0  # the bridge streams at 20 Hz in its own thread
+    assert summary["max_setpoint_gap_s"] <= 0.1
 
 
 @pytest.mark.parametrize("flavour, sequence", [("px4", ["AUTO.LOITER", "OFFBOARD", "AUTO.LOITER"]),
@@ -90,7 +90,7 @@ def test_the_bridge_holds_when_the_planner_stops(flights, flavour):
     last = moving[-1]
     assert last < len(t) - 1 and np.all(v[last + 1:] == 0.0)  # hold targets (zero velocity) to the end
     assert np.all(np.ptp(p[last + 1:], axis=0) < 1e-6)  # all at one position
-    # the planner's last setpoint first went out when its (repeated) values first appeared
-    same = np.all((p == p[last]) & (v == v[last]), axis=1)
+    # the planner's last setpoint first went out when its velocity first appeared (its position moves on)
+    same = np.all(v == v[last], axis=1)
     first_of_last = np.flatnonzero(same)[0]
     assert t[last + 1] - t[first_of_last] <= 0.5 + 0.1

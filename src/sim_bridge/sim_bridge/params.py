@@ -15,7 +15,9 @@ targets", has the measurements behind them):
 * ArduPilot WPNAV_SPEED = 1200, WPNAV_ACCEL = 500 and PSC_JERK_XY = 20: GUIDED reshapes
   position-velocity targets with these limits (defaults 10 m/s, 2.5 m/s² and 5 m/s³), which left
   the copter 24 m behind a 10 m/s target, unable to catch up at all when the cruise speed equals
-  the limit, and slow into every turn (a user's ``extra_params`` override these).
+  the limit, and slow into every turn (a user's ``extra_params`` override these);
+* ArduPilot GUID_TIMEOUT = 1: with its default 3 s a copter whose companion died flew on blind at
+  7.8 m/s for 3 s, then braked, overshot and came back 8 m: 27 m into whatever lay ahead.
 ``LIMIT_PARAMS`` are read: the speed, acceleration and jerk limits the autopilot applies to our
 targets; ``speed_limits`` turns them into caps on the planner's envelope.
 """
@@ -31,7 +33,8 @@ INTEGER_TYPES = {1: "B", 2: "b", 3: "H", 4: "h", 5: "I", 6: "i"}  # MAV_PARAM_TY
 
 ENGAGE_PARAMS: dict[str, tuple[tuple[str, float], ...]] = {
     "px4": (("COM_OBL_RC_ACT", 5.0),),  # offboard lost → Hold
-    "ardupilot": (("WPNAV_SPEED", 1200.0), ("WPNAV_ACCEL", 500.0), ("PSC_JERK_XY", 20.0)),  # cm/s, cm/s², m/s³
+    "ardupilot": (("WPNAV_SPEED", 1200.0), ("WPNAV_ACCEL", 500.0), ("PSC_JERK_XY", 20.0),  # cm/s, cm/s², m/s³
+                  ("GUID_TIMEOUT", 1.0)),  # [s] stop 1 s after the targets stop, as PX4's COM_OF_LOSS_T
 }
 LIMIT_PARAMS: dict[str, tuple[str, ...]] = {
     "px4": ("MPC_XY_VEL_MAX", "MPC_XY_CRUISE", "MPC_ACC_HOR", "MPC_ACC_HOR_MAX", "MPC_JERK_AUTO",
