@@ -27,6 +27,7 @@ from glintguard_sim.closed_loop import SimConfig
 from glintguard_sim.fly import FlyConfig, fly
 from glintguard_sim.sitl_campaign import mission
 from sim_bridge.safety import Geofence
+
 from .sitl_harness import Commander, GroundStation, Proxy, finite, horizontal_drift
 
 pytestmark = pytest.mark.live

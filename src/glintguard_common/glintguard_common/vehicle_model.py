@@ -11,10 +11,9 @@ acceleration a_t feed-forward), as a cascade with the limits both PX4 and ArduPi
 
 and every target takes effect ``delay_s`` after it is sent (estimator, control and transport
 delays together): the whole response is shifted, so a target moving at v is followed ``delay_s``·v
-behind, which is what the bridge's ``target_lead_s`` makes up for. The parameters are fitted per autopilot against its SITL
-(``glintguard calibrate``, ``glintguard_sim.calibrate``; docs/bridge.md has the fit and its error
-on whole dense flights). ``CALIBRATED`` holds those fits; ``POINT_MASS`` is the older ideal
-vehicle's limits (no delay, stiff loops) for comparison.
+behind, which is what the bridge's ``target_lead_s`` makes up for. The parameters are fitted per
+autopilot against its SITL (``glintguard calibrate``, ``glintguard_sim.calibrate``; docs/bridge.md
+has the fit and its error on whole dense flights): ``CALIBRATED``.
 """
 
 from __future__ import annotations

@@ -60,7 +60,7 @@ def test_speed_acceleration_jerk_and_climb_limits_hold(v_max, a_max, j_max, vz):
     assert np.all(np.linalg.norm(np.diff(a, axis=0), axis=1) <= j_max * 0.02 + 1e-9)
     over_z = model.max_accel_z ** 2 / (2 * j_max) + 0.05
     assert np.all(v[:, 2] <= 2.0 + over_z) and np.all(v[:, 2] >= -1.0 - over_z)
-    assert -1.0 - 0.05 <= v[-50:, 2].min() and v[-50:, 2].max() <= 2.0 + 0.05
+    assert v[-50:, 2].min() >= -1.0 - 0.05 and v[-50:, 2].max() <= 2.0 + 0.05
 
 
 @settings(max_examples=50, deadline=None)
