@@ -10,7 +10,8 @@ Per autopilot, in this order (one SITL boot):
    autopilot's own hold;
 4. NaN and out-of-geofence setpoints: never sent;
 5. the MAVLink link cut for 4 s and restored (a relay dropping every byte): the bridge reports the
-   loss and never fights the autopilot's failsafe;
+   loss and holds; PX4's failsafe holds and clears itself when the stream returns, ArduPilot's
+   GUIDED stops on its own; the bridge never asks for a mode;
 6. a pilot taking over from another ground station: the bridge stops commanding at once.
 
 Where the SITLs are not here, every test is skipped with the reason (users who bring their own SITL:
@@ -140,21 +141,21 @@ def test_link_cut_and_restored(vehicle):
         cut_at = time.monotonic()
         while time.monotonic() - cut_at < 4.0:
             c.feed(3.0)  # the planner goes on; nothing reaches the vehicle
-            time.sleep(0.1)
-        assert not c.core.link_ok  # no heartbeat for link_timeout_s (3 s): reported
+            gcs.poll(0.1)
+        assert not c.core.link_ok and c.core.hold_position is not None  # reported, and holding, not blind
+        modes_in_cut = {m for t, m, _p in gcs.history if t >= cut_at}
         proxy.cut = False
+        restored = c.clock()
         c.fly(3.0, 3.0)
-        assert c.core.link_ok
-        gcs.poll(0.5)
+        gcs.poll(1.0)
+        assert c.core.link_ok and c.core.phase.value == "commanding"
+        assert c.core.mode_sequence[-1] == COMMAND[v.autopilot]
         if v.autopilot == "px4":
-            # PX4 lost the stream for > 1 s and went to Hold (COM_OBL_RC_ACT = 5): the bridge must not fight it
-            assert gcs.mode == "AUTO.LOITER" and c.core.phase.value == "released"
-            since = c.clock()
-            c.fly(1.0, 3.0)
-            assert len(c.targets_since(since)) == 0
-        else:  # GUIDED rode it out (its own 3 s timeout stopped the copter): commanding again
-            assert gcs.mode == "GUIDED" and c.core.phase.value == "commanding"
-            assert len(c.targets_since(c.clock() - 1.0)) >= 15
+            # PX4 held (COM_OBL_RC_ACT = 5) while the stream was gone, and cleared its own failsafe when it came back
+            assert "AUTO.LOITER" in modes_in_cut and gcs.mode == "OFFBOARD"
+        else:  # GUIDED rode it out (GUID_TIMEOUT stopped the copter)
+            assert modes_in_cut == {"GUIDED"} and gcs.mode == "GUIDED"
+        assert len(c.targets_since(restored + 2.0)) >= 15  # the planner's targets flow again
     finally:
         c.close()
         proxy.close()

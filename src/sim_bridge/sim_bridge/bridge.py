@@ -40,7 +40,11 @@ Phases (``Phase``), each transition logged with its reason:
 * released: the vehicle left OFFBOARD/GUIDED or was disarmed after takeoff
   began (pilot or failsafe): the bridge stops commanding. It never fights.
 * Link: no HEARTBEAT for ``link_timeout_s`` → link_ok false (reported, the
-  phase is kept and the link reopened by the caller); restored on the next.
+  phase is kept and the link reopened by the caller) and, while commanding, a
+  hold at the last known position instead of the planner's targets (nothing
+  blind); restored on the next heartbeat, the planner's targets resume. PX4
+  leaves its offboard-loss Hold by itself when the stream returns (its
+  failsafe clears with its condition); the bridge never asks for a mode then.
 """
 
 from __future__ import annotations
@@ -357,10 +361,11 @@ class BridgeCore:
                 self._command(CMD_TAKEOFF, (0.0,) * 6 + (c.takeoff_altitude_m,), now, repeat_after_accept=False)
         elif ph == Phase.COMMANDING:
             stale = now - max(self.setpoint_rx, self.phase_since)  # no setpoint yet counts from engagement
-            if stale > c.setpoint_timeout_s and self.hold_position is None:
+            if (stale > c.setpoint_timeout_s or not self.link_ok) and self.hold_position is None:
                 self.hold_position = t.position.copy()
-                self._note(f"setpoint {stale:.2f} s old: holding at {np.round(self.hold_position, 1).tolist()}")
-            elif stale <= c.setpoint_timeout_s:
+                why = f"setpoint {stale:.2f} s old" if self.link_ok else "link lost"
+                self._note(f"{why}: holding at {np.round(self.hold_position, 1).tolist()}")
+            elif stale <= c.setpoint_timeout_s and self.link_ok:
                 self.hold_position = None
             if stale > c.hold_mode_timeout_s:
                 self._to(Phase.HOLD_MODE, now, f"no setpoint for {stale:.1f} s: asking for {HOLD_MODE[self.autopilot]}")
