@@ -64,9 +64,9 @@ bench: $(STAMP)
 campaign: $(STAMP)
 	time $(VENV)/bin/glintguard campaign --scenario dense,sparse --runs 50 --seed 0 --workers 2 --out out/campaign
 
-# dense missions against the real ArduPilot and PX4 SITLs of ../shared/sitl (real time, ~40 min)
+# dense missions against the real ArduPilot and PX4 SITLs of ../shared/sitl (real time: ~56 min, 2.8 min a flight)
 sitl-campaign: $(STAMP)
-	time $(VENV)/bin/glintguard sitl-campaign --runs 10 --seed 0 --out out/sitl-campaign
+	time $(VENV)/bin/glintguard sitl-campaign --runs 10 --seed 10 --out out/sitl-campaign
 
 tune: $(STAMP)
 	$(PY) bench/tune_baselines.py

@@ -1,7 +1,7 @@
 """Start and stop the real autopilots of ``../shared/sitl`` (ArduPilot Copter SITL, PX4 SITL with SIH).
 
-Where they are: ``$GLINTGUARD_SITL_DIR``, else ``shared/sitl`` beside the repository (the layout of
-these machines). ``available()`` says which can run here, and why not. Users who bring their own
+Where they are: ``$GLINTGUARD_SITL_DIR``, else ``shared/sitl`` beside the repository, else
+/work/shared/sitl (the layout of these machines). ``available()`` says which can run here, and why not. Users who bring their own
 SITL start it as its project documents (docs/bridge.md) and point ``glintguard fly`` at it.
 
 * ArduPilot: ``run-sitl SCRATCH`` with ``INSTANCE`` (MAVLink TCP 5760 + 10·INSTANCE, several may
@@ -26,8 +26,14 @@ REPO = Path(__file__).resolve().parents[3]
 WIND_PARAMS = "SIM_WIND_SPD {speed}\nSIM_WIND_DIR {direction}\nSIM_WIND_TURB {turbulence}\n"
 
 
+MACHINE_SITL = Path("/work/shared/sitl")  # where these machines carry them, wherever the clone is
+
+
 def sitl_dir() -> Path:
-    return Path(os.environ.get("GLINTGUARD_SITL_DIR", REPO.parent / "shared" / "sitl"))
+    if "GLINTGUARD_SITL_DIR" in os.environ:
+        return Path(os.environ["GLINTGUARD_SITL_DIR"])
+    beside = REPO.parent / "shared" / "sitl"
+    return beside if beside.exists() or not MACHINE_SITL.exists() else MACHINE_SITL
 
 
 def available() -> dict[str, str]:

@@ -5,7 +5,8 @@ Every flight gets a fresh SITL (``glintguard_sim.sitl``): ArduPilot Copter in ca
 turbulent wind (SIM_WIND_SPD 5, SIM_WIND_DIR 270, SIM_WIND_TURB 2 in an extra defaults file), PX4
 SIH calm only (PX4 v1.15's SIH has no wind model: no SIH wind parameter exists). Flights run in
 real time in parallel lanes: ``ardupilot_lanes`` ArduPilot instances (INSTANCE 0, 1, ...) beside the
-one PX4 the machine allows. Each flight's scenario is generated for the cruise speed the planner
+one PX4 the machine allows (1 by default: on 2 cores, 2 ArduPilot lanes + PX4 starved the bridge
+threads and the target stream had gaps up to 0.16 s). Each flight's scenario is generated for the cruise speed the planner
 will fly on that autopilot, so the simulation of the seed (``SimConfig(vehicle=autopilot)``) is
 the same mission.
 
@@ -146,7 +147,7 @@ def markdown(summary: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def run(seeds: list[int], out: Path, autopilots: tuple[str, ...] = ("ardupilot", "px4"), ardupilot_lanes: int = 2,
+def run(seeds: list[int], out: Path, autopilots: tuple[str, ...] = ("ardupilot", "px4"), ardupilot_lanes: int = 1,
         progress: bool = True) -> list[dict]:
     missing = {ap: why for ap, why in sitl.available().items() if why and ap in autopilots}
     if missing:
