@@ -1,8 +1,9 @@
 """Start and stop the real autopilots of ``../shared/sitl`` (ArduPilot Copter SITL, PX4 SITL with SIH).
 
 Where they are: ``$GLINTGUARD_SITL_DIR``, else ``shared/sitl`` beside the repository, else
-/work/shared/sitl (the layout of these machines). ``available()`` says which can run here, and why not. Users who bring their own
-SITL start it as its project documents (docs/bridge.md) and point ``glintguard fly`` at it.
+/work/shared/sitl (the layout of these machines). ``available()`` says which can run here, and why
+not. Users who bring their own SITL start it as its project documents (docs/bridge.md) and point
+``glintguard fly`` at it.
 
 * ArduPilot: ``run-sitl SCRATCH`` with ``INSTANCE`` (MAVLink TCP 5760 + 10·INSTANCE, several may
   run at once), ``SPEEDUP`` and ``DEFAULTS`` (copter.parm plus our files, e.g. the wind).

@@ -6,9 +6,9 @@ turbulent wind (SIM_WIND_SPD 5, SIM_WIND_DIR 270, SIM_WIND_TURB 2 in an extra de
 SIH calm only (PX4 v1.15's SIH has no wind model: no SIH wind parameter exists). Flights run in
 real time in parallel lanes: ``ardupilot_lanes`` ArduPilot instances (INSTANCE 0, 1, ...) beside the
 one PX4 the machine allows (1 by default: on 2 cores, 2 ArduPilot lanes + PX4 starved the bridge
-threads and the target stream had gaps up to 0.16 s). Each flight's scenario is generated for the cruise speed the planner
-will fly on that autopilot, so the simulation of the seed (``SimConfig(vehicle=autopilot)``) is
-the same mission.
+threads and the target stream had gaps up to 0.16 s). Each flight's scenario is generated for the
+cruise speed the planner will fly on that autopilot, so the simulation of the seed
+(``SimConfig(vehicle=autopilot)``) is the same mission.
 
 Writes ``runs.csv`` (the campaign's columns, then autopilot, condition, the live link's numbers and
 the simulated flight's), ``summary.csv`` / ``summary.md`` per (autopilot, condition), and every
