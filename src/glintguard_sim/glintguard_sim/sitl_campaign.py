@@ -19,8 +19,8 @@ summary.json, fly.log, the SITL's log).
 from __future__ import annotations
 
 import csv
+import json
 import queue
-import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from multiprocessing import Manager
@@ -64,23 +64,30 @@ def mission(autopilot: str, seed: int):
 
 
 def fly_one(flight: Flight, out: Path, instance: int) -> dict:
-    """One SITL boot, one ``fly``, the SITL stopped; the run's row."""
+    """One SITL boot, one ``fly``, the SITL stopped; the run's row. A flight whose folder already holds
+    a summary.json is not flown again (a campaign resumes where it stopped)."""
     folder = out / "flights" / flight.name
+    if (folder / "summary.json").exists():
+        return row_from_folder(flight, folder)
     folder.mkdir(parents=True, exist_ok=True)
-    t0 = time.monotonic()
     if flight.autopilot == "ardupilot":
         vehicle = sitl.start_ardupilot(folder / "sitl", instance, WIND[flight.condition])
     else:
         vehicle = sitl.start_px4(folder / "sitl")
     with (folder / "fly.log").open("w") as fh:
         try:
-            summary = fly(mission(flight.autopilot, flight.seed),
-                          FlyConfig(vehicle.url, flight.autopilot, linger_s=3.0), folder,
-                          SimConfig(vehicle="point_mass"), log=lambda line: print(line, file=fh, flush=True))
+            fly(mission(flight.autopilot, flight.seed), FlyConfig(vehicle.url, flight.autopilot, linger_s=3.0),
+                folder, SimConfig(vehicle="point_mass"), log=lambda line: print(line, file=fh, flush=True))
         finally:
             vehicle.stop()
+    return row_from_folder(flight, folder)
+
+
+def row_from_folder(flight: Flight, folder: Path) -> dict:
+    """The run's row from a flight's folder: fly's summary.json and the model's error on its stream."""
+    summary = json.loads((folder / "summary.json").read_text())
     row = {"scenario": "dense", "seed": flight.seed, "algorithm": "ifds_mpc", "autopilot": flight.autopilot,
-           "condition": flight.condition, "wall_s": time.monotonic() - t0}
+           "condition": flight.condition, "wall_s": summary.get("wall_time_s")}
     row.update({k: summary.get(k) for k in RUN_COLUMNS + EXTRA_COLUMNS if k in summary})
     if (folder / "targets.csv").stat().st_size > 100:
         err = error_report(CALIBRATED[flight.autopilot], *load(folder))
@@ -174,7 +181,8 @@ def run(seeds: list[int], out: Path, autopilots: tuple[str, ...] = ("ardupilot",
         if "error" not in row:
             row.update(simulate(row))
     rows.sort(key=lambda r: (r["autopilot"], r["condition"], r["seed"]))
-    write_csv(out / "runs.csv", rows, RUN_COLUMNS + EXTRA_COLUMNS)
+    columns = RUN_COLUMNS + EXTRA_COLUMNS
+    write_csv(out / "runs.csv", [{k: row.get(k, "") for k in columns} for row in rows], columns)
     summary = summarise(rows)
     with (out / "summary.csv").open("w", newline="") as fh:
         w = csv.DictWriter(fh, SUMMARY_COLUMNS)
