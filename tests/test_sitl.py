@@ -137,6 +137,7 @@ def test_link_cut_and_restored(vehicle):
     c = _engaged(v, url)
     try:
         c.fly(2.0, 3.0)
+        gcs.poll(1.0)  # drain what the ground station's link buffered before (the last test's modes)
         proxy.cut = True
         cut_at = time.monotonic()
         while time.monotonic() - cut_at < 4.0:

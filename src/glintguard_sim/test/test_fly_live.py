@@ -70,7 +70,7 @@ def test_mode_and_arming_sequence(flights, flavour, sequence):
     summary, targets, log = flights[flavour]
     assert summary["mode_sequence"] == sequence
     phases = [line.split(" -> ")[1].split(":")[0] for line in log.splitlines() if line.startswith("bridge: ")]
-    expected = ["wait_position", "prestream", "set_mode", "arm", "takeoff", "commanding", "hold_mode"]
+    expected = ["wait_position", "params", "prestream", "set_mode", "arm", "takeoff", "commanding", "hold_mode"]
     assert phases == [p for p in expected if flavour == "px4" or p != "prestream"]
     if flavour == "px4":  # > 1 s of setpoints before the vehicle entered OFFBOARD
         t = np.array([float(r["t"]) for r in targets])
