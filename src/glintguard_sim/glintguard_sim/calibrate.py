@@ -103,13 +103,21 @@ def record(connect: str, autopilot: str, out: Path, altitude: float = 40.0, extr
             time.sleep(0.002)
     finally:
         runtime.close()
-    targets = np.array(bridge.sent_log)
-    tel = np.array([r for r in tel_rows if r[0] >= start])
-    np.savetxt(out / "targets.csv", targets, delimiter=",", header=TARGET_HEADER, comments="", fmt="%.6f")
-    np.savetxt(out / "telemetry.csv", tel, delimiter=",", header=TELEMETRY_HEADER, comments="", fmt="%.6f")
+    targets, tel = save(out, bridge.sent_log, [r for r in tel_rows if r[0] >= start])
     return {"autopilot": bridge.autopilot, "parameters": dict(bridge.params.values) if bridge.params else {},
             "telemetry_rate_hz": float((len(tel) - 1) / (tel[-1, 0] - tel[0, 0])),
             "target_rate_hz": float((len(targets) - 1) / (targets[-1, 0] - targets[0, 0]))}
+
+
+def save(out: Path, targets: list, telemetry: list, offset=(0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
+    """Write targets.csv and telemetry.csv (positions plus ``offset``, e.g. local ENU → map); the tables."""
+    tg = np.array(targets, dtype=float).reshape(-1, len(TARGET_HEADER.split(",")))
+    tl = np.array(telemetry, dtype=float).reshape(-1, len(TELEMETRY_HEADER.split(",")))
+    tg[:, 1:4] += offset
+    tl[:, 2:5] += offset
+    np.savetxt(out / "targets.csv", tg, delimiter=",", header=TARGET_HEADER, comments="", fmt="%.6f")
+    np.savetxt(out / "telemetry.csv", tl, delimiter=",", header=TELEMETRY_HEADER, comments="", fmt="%.6f")
+    return tg, tl
 
 
 def load(folder: Path) -> tuple[np.ndarray, np.ndarray]:

@@ -35,7 +35,7 @@ from glintguard_common.camera import CAMERAS
 from glintguard_common.state import Setpoint, UAVState, heading_and_path_angle
 from glintguard_common.vehicle_model import CALIBRATED, matched_envelope
 from glintguard_sim import metrics
-from glintguard_sim.calibrate import TARGET_HEADER, TELEMETRY_HEADER
+from glintguard_sim.calibrate import save
 from glintguard_sim.campaign import TRAJECTORY_HEADER
 from glintguard_sim.closed_loop import Episode, SimConfig, make_planner
 from glintguard_sim.scenario import Scenario
@@ -161,12 +161,7 @@ def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = N
     finally:
         loop.stop()
         runtime.close()
-    targets = np.array(bridge.sent_log).reshape(-1, 10)
-    tel = np.array(tel_rows).reshape(-1, 8)
-    targets[:, 1:4] += origin  # local ENU → map
-    tel[:, 2:5] += origin
-    np.savetxt(out / "targets.csv", targets, delimiter=",", header=TARGET_HEADER, comments="", fmt="%.6f")
-    np.savetxt(out / "telemetry.csv", tel, delimiter=",", header=TELEMETRY_HEADER, comments="", fmt="%.6f")
+    targets, _ = save(out, bridge.sent_log, tel_rows, origin)  # local ENU → map
     summary = _summarise(scenario, bridge, rows, list(targets[:, 0]), stop_at, hold_at, out, now)
     if len(rows) > 1:  # the campaign's metrics of the flown trajectory (docs/metrics.md)
         traj = np.array(rows)
