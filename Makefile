@@ -1,7 +1,8 @@
 # glintguard — the two commands of README.md, plus benchmarks.
 #   make demo   create .venv, install, run the main job (dense family, 10 seeds, 3 algorithms)
 #   make test   create .venv, install, lint and run the whole test suite; then the core tests again in
-#               .venv-jazzy with Ubuntu 24.04's numpy 1.26 / scipy 1.11 (constraints-jazzy.txt)
+#               .venv-jazzy with Ubuntu 24.04's numpy 1.26 / scipy 1.11 (constraints-jazzy.txt); then, in
+#               that venv, the rclpy tests against a real ROS 2 Jazzy (make test-ros, tools/ros-test)
 #   make bench  speed targets (MPC step, scaling in N and K)
 #   make campaign  the full Monte Carlo campaign (dense + sparse, 50 seeds, 3 algorithms)
 #   make sitl-campaign  dense missions against the real ArduPilot / PX4 SITLs, compared with the simulation
@@ -16,7 +17,7 @@ NODES  := $(wildcard src/*/*/node.py)
 JSTAMP := $(JAZZY)/.installed
 PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/sim_bridge src/glintguard_sim
 
-.PHONY: demo test test-jazzy typecheck bench campaign sitl-campaign tune clean
+.PHONY: demo test test-jazzy test-ros typecheck bench campaign sitl-campaign tune clean
 
 $(STAMP): requirements-dev.txt $(wildcard src/*/setup.py)
 	$(PYTHON) -m venv $(VENV)
@@ -29,9 +30,10 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(VENV)/bin/ruff check .
-	$(PY) -m pytest
+	$(PY) -m pytest -m "not ros"
 	$(MAKE) typecheck
 	$(MAKE) test-jazzy
+	$(MAKE) test-ros
 
 $(TYPED)/.installed: requirements-typecheck.txt
 	$(PYTHON) -m venv $(TYPED)
@@ -46,8 +48,10 @@ typecheck: $(TYPED)/.installed
 		$(TYPED)/bin/mypy --ignore-missing-imports \
 		--follow-imports=silent $(NODES)
 
+# --system-site-packages: a ROS 2 installed for the system Python (apt's python3-*, or install-ros's pip
+# packages) is visible to this venv, whose numpy/scipy pins are Ubuntu 24.04's
 $(JSTAMP): requirements-dev.txt constraints-jazzy.txt $(wildcard src/*/setup.py)
-	$(PYTHON) -m venv $(JAZZY)
+	$(PYTHON) -m venv --system-site-packages $(JAZZY)
 	$(JAZZY)/bin/python -m pip install --quiet --upgrade pip
 	$(JAZZY)/bin/python -m pip install --quiet -c constraints-jazzy.txt -r requirements-dev.txt $(addprefix -e ,$(PKGS))
 	touch $@
@@ -55,7 +59,11 @@ $(JSTAMP): requirements-dev.txt constraints-jazzy.txt $(wildcard src/*/setup.py)
 # the core tests under the Jazzy library versions (the wall-clock flights and colcon run once, above)
 test-jazzy: $(JSTAMP)
 	$(JAZZY)/bin/python -c "import numpy, scipy; print('numpy', numpy.__version__, 'scipy', scipy.__version__)"
-	$(JAZZY)/bin/python -m pytest -m "not live"
+	$(JAZZY)/bin/python -m pytest -m "not live and not ros"
+
+# ROS 2 Jazzy (sourced, /opt/ros/jazzy, or ../shared/ros2/install-ros), colcon build of ros2_ws, rclpy tests
+test-ros: $(JSTAMP)
+	bash tools/ros-test
 
 bench: $(STAMP)
 	$(PY) -m pytest bench -p no:cacheprovider --benchmark-only --benchmark-columns=median,mean,stddev,rounds \
@@ -72,4 +80,4 @@ tune: $(STAMP)
 	$(PY) bench/tune_baselines.py
 
 clean:
-	rm -rf $(VENV) $(JAZZY) $(TYPED) out .pytest_cache .benchmarks
+	rm -rf $(VENV) $(JAZZY) $(TYPED) out .pytest_cache .benchmarks ros2_ws/build ros2_ws/install ros2_ws/log

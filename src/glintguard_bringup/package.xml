@@ -9,6 +9,8 @@
 
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
+  <exec_depend>glintguard_common</exec_depend>
+  <exec_depend>glintguard_sim</exec_depend>
   <exec_depend>shadow_predictor</exec_depend>
   <exec_depend>dfaa_altitude</exec_depend>
   <exec_depend>ifds_planner</exec_depend>

@@ -12,6 +12,10 @@
   <exec_depend>shadow_predictor</exec_depend>
   <exec_depend>dfaa_altitude</exec_depend>
   <exec_depend>sim_bridge</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>

@@ -17,5 +17,6 @@ setup(
     maintainer_email="dev@glintguard.invalid",
     description="Scenarios, closed-loop simulation, campaigns, plots and the glintguard CLI.",
     license="Apache-2.0",
-    entry_points={"console_scripts": ["glintguard = glintguard_sim.cli:main"]},
+    entry_points={"console_scripts": ["glintguard = glintguard_sim.cli:main",
+                                    "shadow_camera_node = glintguard_sim.node:main"]},
 )

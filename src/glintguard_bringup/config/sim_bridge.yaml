@@ -11,6 +11,7 @@ sim_bridge:
     key_file: ''
     allow_unsigned: false
     loop_hz: 100.0
+    map_origin: [0.0, 0.0]  # map position of home; the launch file sets the mission's start
     bridge:
       autopilot: auto
       stream_hz: 20.0

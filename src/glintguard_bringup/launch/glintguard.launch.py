@@ -1,48 +1,88 @@
-"""The glintguard node suite for one UAV: shadow predictor, DFAA, IFDS+MPC planner, MAVLink bridge (+ RViz).
+"""The glintguard node suite for one UAV: shadow predictor, DFAA, IFDS+MPC planner, MAVLink bridge
+(+ the simulated shadow camera, + RViz).
 
 ros2 launch glintguard_bringup glintguard.launch.py mission_file:=/data/mission.json \
-    autopilot:=px4 connection_url:=udpin:0.0.0.0:14540 namespace:=uav1 use_sim_time:=false rviz:=true
+    autopilot:=px4 connection_url:=udpin:0.0.0.0:14540 namespace:=uav1 use_sim_time:=false \
+    sim_camera:=true sun_utc:=2024-07-15T04:00:00 rviz:=true
 
-Every node reads its YAML from ``config_dir`` (the package's config/ by default); the launch
-arguments override the few values that differ per deployment. One file for every variant.
+Every node reads its YAML from ``config_dir`` (the package's config/ by default). The mission file
+and the vehicle set the few values that differ per flight (glintguard_common.deployment): the map
+origin, the geofence, the take-off altitude and the flight envelope matched to the vehicle's
+calibrated model. One file for every variant.
 """
 
 import os
+from datetime import UTC, datetime
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, GroupAction
-from launch.conditions import IfCondition
-from launch.substitutions import LaunchConfiguration, PathJoinSubstitution
+from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction
 from launch_ros.actions import Node, PushRosNamespace
+
+from glintguard_common.deployment import node_overrides
 
 NODES = (("shadow_predictor", "shadow_predictor_node"), ("dfaa_altitude", "dfaa_altitude_node"),
          ("ifds_planner", "ifds_planner_node"), ("sim_bridge", "sim_bridge_node"))
+CAMERA = ("glintguard_sim", "shadow_camera_node", "shadow_camera")
+FLAGS = ("allow_arming", "use_sim_time", "rviz", "sim_camera")
+
+
+def _time_offset(sun_utc: str) -> float:
+    """Seconds from now to ``sun_utc`` (ISO 8601, UTC): the predictor's sun is that instant's."""
+    if not sun_utc:
+        return 0.0
+    when = datetime.fromisoformat(sun_utc)
+    when = when.replace(tzinfo=UTC) if when.tzinfo is None else when
+    return when.timestamp() - datetime.now(UTC).timestamp()
+
+
+def _suite(context) -> list:
+    arg = {name: context.launch_configurations[name] for name in context.launch_configurations}
+    flag = {name: arg[name] == "true" for name in FLAGS}
+    autopilot = arg["autopilot"]
+    vehicle = arg["vehicle"] if arg["vehicle"] != "auto" else (autopilot if autopilot != "auto" else "point_mass")
+    per_node = node_overrides(arg["mission_file"], vehicle)
+    per_node["sim_bridge"].update({"connection_url": arg["connection_url"], "bridge.autopilot": autopilot,
+                                   "bridge.allow_arming": flag["allow_arming"]})
+    per_node["shadow_predictor"] = {"time_offset_s": _time_offset(arg["sun_utc"])}
+    common = {"use_sim_time": flag["use_sim_time"]}
+    mission = {"mission_file": arg["mission_file"]}
+    share = get_package_share_directory("glintguard_bringup")
+
+    def node(pkg: str, exe: str, name: str) -> Node:
+        return Node(package=pkg, executable=exe, name=name, output="screen", emulate_tty=True,
+                    parameters=[os.path.join(arg["config_dir"], f"{name}.yaml"), common,
+                                {} if name == "sim_bridge" else mission, per_node.get(name, {})])
+
+    nodes = [node(pkg, exe, pkg) for pkg, exe in NODES]
+    if flag["sim_camera"]:
+        nodes.append(node(*CAMERA))
+    if flag["rviz"]:
+        nodes.append(Node(package="rviz2", executable="rviz2", parameters=[common],
+                          arguments=["-d", os.path.join(share, "rviz", "glintguard.rviz")]))
+    return [GroupAction([PushRosNamespace(arg["namespace"]), *nodes])]
 
 
 def generate_launch_description() -> LaunchDescription:
     share = get_package_share_directory("glintguard_bringup")
-    args = [
+    boolean = {"choices": ["true", "false"], "default_value": "false"}
+    return LaunchDescription([
         DeclareLaunchArgument("namespace", default_value="uav1", description="one namespace per UAV"),
         DeclareLaunchArgument("mission_file", description="mission JSON with the river (glintguard scenario)"),
         DeclareLaunchArgument("autopilot", default_value="auto", choices=["auto", "px4", "ardupilot"]),
+        DeclareLaunchArgument("vehicle", default_value="auto", choices=["auto", "px4", "ardupilot", "point_mass"],
+                              description="calibrated model the planner's envelope is matched to (auto: the "
+                                          "autopilot's; point_mass: the YAML's envelope as it is)"),
         DeclareLaunchArgument("connection_url", default_value="udpin:0.0.0.0:14540",
                               description="pymavlink connection string of the flight controller"),
-        DeclareLaunchArgument("allow_arming", default_value="false", choices=["true", "false"]),
-        DeclareLaunchArgument("use_sim_time", default_value="false", choices=["true", "false"]),
+        DeclareLaunchArgument("allow_arming", **boolean),
+        DeclareLaunchArgument("use_sim_time", **boolean),
         DeclareLaunchArgument("config_dir", default_value=os.path.join(share, "config"),
                               description="directory with <node>.yaml parameter files"),
-        DeclareLaunchArgument("rviz", default_value="false", choices=["true", "false"]),
-    ]
-    sim_time = {"use_sim_time": LaunchConfiguration("use_sim_time")}
-    mission = {"mission_file": LaunchConfiguration("mission_file")}
-    overrides = {"sim_bridge": {"connection_url": LaunchConfiguration("connection_url"),
-                                "bridge.autopilot": LaunchConfiguration("autopilot"),
-                                "bridge.allow_arming": LaunchConfiguration("allow_arming")}}
-    nodes = [Node(package=pkg, executable=exe, name=pkg, output="screen", emulate_tty=True,
-                  parameters=[PathJoinSubstitution([LaunchConfiguration("config_dir"), f"{pkg}.yaml"]),
-                              sim_time, {} if pkg == "sim_bridge" else mission, overrides.get(pkg, {})])
-             for pkg, exe in NODES]
-    rviz = Node(package="rviz2", executable="rviz2", arguments=["-d", os.path.join(share, "rviz", "glintguard.rviz")],
-                parameters=[sim_time], condition=IfCondition(LaunchConfiguration("rviz")))
-    return LaunchDescription(args + [GroupAction([PushRosNamespace(LaunchConfiguration("namespace")), *nodes, rviz])])
+        DeclareLaunchArgument("sim_camera", **boolean,
+                              description="start the simulated shadow camera on the mission's true shadows"),
+        DeclareLaunchArgument("sun_utc", default_value="",
+                              description="ISO 8601 UTC instant whose sun the predictor uses (default: the clock's)"),
+        DeclareLaunchArgument("rviz", **boolean),
+        OpaqueFunction(function=_suite),
+    ])

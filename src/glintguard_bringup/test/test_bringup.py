@@ -12,6 +12,7 @@ import pytest
 from dfaa_altitude.core import DfaaNodeConfig
 from glintguard_common import node_params
 from glintguard_common.params import from_params, load_node_params, to_params
+from glintguard_sim.shadow_camera import ShadowCameraConfig
 from ifds_planner.core import PlannerNodeConfig
 from shadow_predictor.core import PredictorNodeConfig
 from sim_bridge.runtime import BridgeNodeConfig
@@ -19,7 +20,10 @@ from sim_bridge.runtime import BridgeNodeConfig
 BRINGUP = Path(__file__).resolve().parents[1]
 SRC = BRINGUP.parent
 CONFIGS = {"ifds_planner": PlannerNodeConfig, "dfaa_altitude": DfaaNodeConfig, "sim_bridge": BridgeNodeConfig,
-           "shadow_predictor": PredictorNodeConfig}
+           "shadow_predictor": PredictorNodeConfig, "shadow_camera": ShadowCameraConfig}  # node name → config
+# package → (executable, node name): the suite's packages are named for their node, the camera lives in glintguard_sim
+EXECUTABLES = {**{p: (f"{p}_node", p) for p in CONFIGS if p != "shadow_camera"},
+               "glintguard_sim": ("shadow_camera_node", "shadow_camera")}
 
 
 @pytest.mark.parametrize("node, cls", CONFIGS.items())
@@ -50,17 +54,22 @@ def test_parameter_rules():
 
 
 def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
-    for pkg in CONFIGS:
+    for pkg in [*EXECUTABLES, "glintguard_common"]:
         for f in (SRC / pkg / pkg).glob("*.py"):
             imports_rclpy = re.search(r"^\s*(import rclpy|from rclpy)", f.read_text(), re.M)
             assert bool(imports_rclpy) == (f.name == "node.py"), f
-        assert f'"{pkg}_node = {pkg}.node:main"' in (SRC / pkg / "setup.py").read_text()
+    for pkg, (exe, _) in EXECUTABLES.items():
+        assert f'"{exe} = {pkg}.node:main"' in (SRC / pkg / "setup.py").read_text()
     launch = (BRINGUP / "launch" / "glintguard.launch.py").read_text()
     tree = ast.parse(launch)
     nodes = next(n.value for n in ast.walk(tree)
                  if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES")
-    assert {(e.elts[0].value, e.elts[1].value) for e in nodes.elts} == {(p, f"{p}_node") for p in CONFIGS}
-    for arg in ("autopilot", "connection_url", "namespace", "use_sim_time", "config_dir", "mission_file"):
+    camera = next(n.value for n in ast.walk(tree)
+                  if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "CAMERA")
+    launched = {(e.elts[0].value, e.elts[1].value) for e in [*nodes.elts, camera]}
+    assert launched == {(p, exe) for p, (exe, _) in EXECUTABLES.items()}
+    for arg in ("autopilot", "connection_url", "namespace", "use_sim_time", "config_dir", "mission_file",
+                "sim_camera", "vehicle", "sun_utc"):
         assert f'"{arg}"' in launch
 
 
@@ -85,8 +94,8 @@ def test_colcon_builds_the_python_packages_with_ros2_run_entry_points(tmp_path):
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     install = tmp_path / "install"
-    for pkg in CONFIGS:
-        assert (install / pkg / "lib" / pkg / f"{pkg}_node").exists(), pkg  # where `ros2 run` looks
+    for pkg, (exe, _) in EXECUTABLES.items():
+        assert (install / pkg / "lib" / pkg / exe).exists(), pkg  # where `ros2 run` looks
     share = install / "glintguard_bringup" / "share" / "glintguard_bringup"
     assert (share / "launch" / "glintguard.launch.py").exists() and (share / "rviz" / "glintguard.rviz").exists()
     assert {p.stem for p in (share / "config").glob("*.yaml")} == set(CONFIGS)

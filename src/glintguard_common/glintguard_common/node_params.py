@@ -57,7 +57,7 @@ def declare(node, config: T, descriptor_cls, float_range_cls, int_range_cls, typ
             desc.floating_point_range = [float_range_cls(from_value=float(s.range[0]), to_value=float(s.range[1]))]
         elif s.range is not None:
             desc.integer_range = [int_range_cls(from_value=int(s.range[0]), to_value=int(s.range[1]), step=1)]
-        if s.default == ():
+        if isinstance(s.default, (list, tuple)) and not s.default:  # no type to infer from: a double array
             value = node.declare_parameter(s.name, type_cls.DOUBLE_ARRAY, desc).value
             values[s.name] = list(value) if value is not None else []
             continue

@@ -11,6 +11,7 @@ Odometry's twist is in base_link, as REP-105 says.
 
 from __future__ import annotations
 
+import array
 import importlib
 import math
 from collections.abc import Callable
@@ -180,6 +181,18 @@ def obstacle_markers(obs: ObstacleArrays, t: float, horizon_s: float, types: Typ
                 color=types("std_msgs/msg/ColorRGBA")(r=r, g=g, b=b, a=alpha),
                 lifetime=types("builtin_interfaces/msg/Duration")(sec=1, nanosec=0)))
     return types("visualization_msgs/msg/MarkerArray")(markers=markers)
+
+
+def mask_to_occupancy(frame: np.ndarray, origin: tuple[float, float], cell: float, t: float, types: TypeLookup):
+    """An int8 (rows northward) grid → nav_msgs/OccupancyGrid in the map frame (−1 unknown, 0 free, 100 shadow)."""
+    frame = np.ascontiguousarray(frame, dtype=np.int8)
+    rows, cols = frame.shape
+    info = types("nav_msgs/msg/MapMetaData")(
+        map_load_time=to_time(t, types), resolution=float(cell), width=cols, height=rows,
+        origin=pose((origin[0], origin[1], 0.0), 0.0, types))
+    # rclpy's int8[] fields take an array.array; rosbags' take a numpy array
+    data = array.array("b", frame.tobytes()) if types is rclpy_types else frame.ravel()
+    return types("nav_msgs/msg/OccupancyGrid")(header=header(t, types), info=info, data=data)
 
 
 def occupancy_to_mask(msg) -> tuple[np.ndarray, tuple[float, float], float]:

@@ -115,14 +115,17 @@ def load_dsm(path: str) -> Raster:
                       float(npz["cell"]))
 
 
-def build_predictor_core(cfg: PredictorNodeConfig, river: River | None = None) -> ShadowPredictorCore:
-    """The water grid is the DSM's when there is one, else the river's bounding box (150 m margin)."""
-    river = river or River.from_mission(cfg.mission_file)
-    dsm = load_dsm(cfg.dsm_file) if cfg.dsm_file else None
+def water_grid(river: River, cell_m: float, dsm: Raster | None = None) -> Raster:
+    """The water mask on the DSM's grid when there is one, else on the river's bounding box plus
+    150 m at ``cell_m`` (the grid of every observed mask: the simulated camera builds it here too)."""
     if dsm is None:
         lo = river.centerline.min(axis=0) - 150.0
-        n = np.ceil((river.centerline.max(axis=0) + 150.0 - lo) / cfg.grid_cell_m).astype(int)
-        grid = Raster(np.zeros((n[1], n[0])), (float(lo[0]), float(lo[1])), cfg.grid_cell_m)
-    else:
-        grid = dsm
-    return ShadowPredictorCore(water_mask(grid, river), dsm, cfg.predictor)
+        n = np.ceil((river.centerline.max(axis=0) + 150.0 - lo) / cell_m).astype(int)
+        dsm = Raster(np.zeros((n[1], n[0])), (float(lo[0]), float(lo[1])), cell_m)
+    return water_mask(dsm, river)
+
+
+def build_predictor_core(cfg: PredictorNodeConfig, river: River | None = None) -> ShadowPredictorCore:
+    river = river or River.from_mission(cfg.mission_file)
+    dsm = load_dsm(cfg.dsm_file) if cfg.dsm_file else None
+    return ShadowPredictorCore(water_grid(river, cfg.grid_cell_m, dsm), dsm, cfg.predictor)

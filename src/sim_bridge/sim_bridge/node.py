@@ -1,17 +1,23 @@
 """ROS 2 glue of the MAVLink bridge (the only rclpy import of sim_bridge).
 
 Subscribes planner/setpoint; publishes uav/odom (sensor-data QoS) for every new
-vehicle position and /diagnostics (link, mode, armed, setpoint age) at 1 Hz.
+vehicle position and /diagnostics (phase, link, mode, armed, setpoint age) at 1 Hz
+and at once on every phase change (the first "commanding" one starts the mission clock
+of the simulated camera). Positions are in the map frame: map = local + map_origin.
 The link is read and the core stepped by a timer at loop_hz on the steady
-clock (MAVLink timeouts are real time, whatever use_sim_time says).
+clock (the vehicle and MAVLink timeouts live in real time, whatever use_sim_time
+says: a paused sim clock must not stop the target stream); message stamps use the
+node clock.
 Parameters: sim_bridge.runtime.BridgeNodeConfig, all read-only.
 """
 
 import time
 
+import numpy as np
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy import qos
+from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
@@ -34,27 +40,34 @@ class BridgeNode(Node):
                                           node_params.qos_profile(topics.DIAGNOSTICS.qos, qos))
         self.create_subscription(rc.rclpy_types(topics.SETPOINT.msgtype), topics.SETPOINT.name, self.on_setpoint,
                                  node_params.qos_profile(topics.SETPOINT.qos, qos))
+        self.origin = np.array([*self.config.map_origin, 0.0])
         self.last_position_time: float | None = None
-        self.create_timer(1.0 / self.config.loop_hz, self.on_loop)
-        self.create_timer(1.0, self.on_diagnostics)
+        self.last_phase = ""
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(1.0 / self.config.loop_hz, self.on_loop, clock=steady)
+        self.create_timer(1.0, self.on_diagnostics, clock=steady)
 
     def steady(self) -> float:
         return time.monotonic() - self.t0
 
     def on_setpoint(self, msg) -> None:
         # raw numbers: the core rejects (and counts) non-finite ones, clamps the rest into the fence
-        self.runtime.core.set_setpoint(None, self.steady(), rc.xyz(msg.position), rc.xyz(msg.velocity), msg.yaw)
+        self.runtime.core.set_setpoint(None, self.steady(), rc.xyz(msg.position) - self.origin, rc.xyz(msg.velocity),
+                                       msg.yaw)
 
     def on_loop(self) -> None:
-        self.runtime.poll(self.steady())
+        if self.runtime.poll(self.steady()).phase != self.last_phase:
+            self.on_diagnostics()
         tel = self.runtime.core.telemetry
         if tel is not None and tel.position is not None and tel.position_time != self.last_position_time:
             self.last_position_time = tel.position_time
-            state = UAVState(self.get_clock().now().nanoseconds * 1e-9, tel.position, tel.velocity, tel.yaw)
+            state = UAVState(self.get_clock().now().nanoseconds * 1e-9, tel.position + self.origin, tel.velocity,
+                             tel.yaw)
             self.odom.publish(rc.state_to_odometry(state, rc.rclpy_types))
 
     def on_diagnostics(self) -> None:
         s = self.runtime.core.status(self.steady())
+        self.last_phase = s.phase
         values = {"phase": s.phase, "autopilot": s.autopilot, "mode": s.mode, "armed": s.armed, "link_ok": s.link_ok,
                   "setpoint_age_s": f"{s.setpoint_age_s:.2f}", "holding": s.holding,
                   "rejected_setpoints": s.rejected_setpoints, "clamped_setpoints": s.clamped_setpoints}

@@ -7,6 +7,7 @@ touches a socket.
 
 from __future__ import annotations
 
+import math
 import threading
 import time
 from collections.abc import Callable
@@ -28,6 +29,7 @@ class BridgeNodeConfig:
     key_file: str = ""  # MAVLink 2 signing key (64 hex digits); "" = no signing
     allow_unsigned: bool = False
     loop_hz: float = 100.0  # how often the link is read and the core stepped
+    map_origin: tuple[float, float] = (0.0, 0.0)  # map position of the vehicle's home (map = local + origin)
     bridge: BridgeConfig = field(default_factory=BridgeConfig)
 
     def __post_init__(self) -> None:
@@ -35,6 +37,8 @@ class BridgeNodeConfig:
             raise ValueError("system_id and component_id must be in 1..255")
         if self.loop_hz < self.bridge.stream_hz:
             raise ValueError("loop_hz must be at least the bridge's stream_hz")
+        if len(self.map_origin) != 2 or not all(math.isfinite(v) for v in self.map_origin):
+            raise ValueError(f"map_origin must be two finite numbers (x, y), got {self.map_origin}")
 
 
 class BridgeRuntime:

@@ -1,0 +1,80 @@
+"""What a mission file and the vehicle decide about the nodes' parameters (ROS-free; the launch file uses it).
+
+* The map frame: the autopilot's local frame has its origin at home, where the vehicle
+  took off; the mission's start point is put there, so map = local + (start_x, start_y).
+* The geofence: the river's bounding box plus 150 m, in the local frame. Its ceiling is the
+  planner's top altitude.
+* The take-off altitude is the mission's survey altitude.
+* The planner's flight envelope is matched to the vehicle's calibrated response model
+  (``vehicle_model.matched_envelope``). DFAA's look-ahead timing uses the same cruise speed,
+  and the bridge leads its targets by the model's response delay.
+
+``glintguard fly`` applies the same frame and fence to its own loop.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from glintguard_common.state import FlightEnvelope
+from glintguard_common.vehicle_model import CALIBRATED, matched_envelope
+
+FENCE_MARGIN_M = 150.0
+
+
+@dataclass(frozen=True)
+class MissionFrame:
+    """The mission's start (map frame), the river's bounding box and the survey altitude."""
+
+    start: np.ndarray  # (x, y) in the map frame
+    river_lo: np.ndarray  # (x, y) corners of the centerline's bounding box
+    river_hi: np.ndarray
+    survey_altitude: float
+
+    @classmethod
+    def load(cls, path: str | Path) -> MissionFrame:
+        try:
+            d = json.loads(Path(path).read_text())
+            c = np.asarray(d["river"]["centerline"], dtype=float)
+            return cls(np.asarray(d["start"][:2], dtype=float), c.min(axis=0), c.max(axis=0),
+                       float(d["survey_altitude_m"]))
+        except (OSError, KeyError, IndexError, TypeError, ValueError) as err:
+            raise ValueError(f"{path}: not a mission file with a river, a start and a survey altitude ({err})") \
+                from err
+
+    def fence_box(self, margin_m: float = FENCE_MARGIN_M) -> tuple[float, float, float, float]:
+        """(x_min, x_max, y_min, y_max) of the geofence in the vehicle's local frame."""
+        lo, hi = self.river_lo - self.start - margin_m, self.river_hi - self.start + margin_m
+        return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
+
+
+def envelope_params(envelope: FlightEnvelope) -> dict[str, float]:
+    return {f"envelope.{k}": float(v) for k, v in vars(envelope).items()}
+
+
+def node_overrides(mission_file: str, vehicle: str, envelope: FlightEnvelope | None = None) -> dict[str, dict]:
+    """Per-node parameter overrides for flying ``mission_file`` with ``vehicle`` (a calibrated model
+    name of vehicle_model.CALIBRATED, or "point_mass": the envelope as given)."""
+    frame = MissionFrame.load(mission_file)
+    env = envelope or FlightEnvelope()
+    if vehicle in CALIBRATED:
+        env = matched_envelope(env, CALIBRATED[vehicle])
+    elif vehicle != "point_mass":
+        raise ValueError(f"unknown vehicle {vehicle!r}; choose from {sorted(CALIBRATED)} or point_mass")
+    x_min, x_max, y_min, y_max = frame.fence_box()
+    lead = CALIBRATED[vehicle].delay_s if vehicle in CALIBRATED else 0.0
+    return {
+        "ifds_planner": {**envelope_params(env), "survey_altitude": frame.survey_altitude},
+        "dfaa_altitude": {"core.width.cruise_speed": env.cruise_speed,
+                          "core.guidance.survey_altitude_m": frame.survey_altitude},
+        "sim_bridge": {"map_origin": [float(v) for v in frame.start], "bridge.takeoff_altitude_m":
+                       frame.survey_altitude, "bridge.target_lead_s": lead,
+                       "bridge.geofence.x_min": x_min, "bridge.geofence.x_max": x_max,
+                       "bridge.geofence.y_min": y_min, "bridge.geofence.y_max": y_max,
+                       "bridge.geofence.max_altitude": env.max_altitude,
+                       "bridge.geofence.max_speed": env.max_speed},
+    }

@@ -1,0 +1,88 @@
+"""ROS 2 glue of the simulated shadow camera (the only rclpy import of glintguard_sim).
+
+``ros2 run glintguard_sim shadow_camera_node --ros-args -p mission_file:=/data/mission.json``
+
+From the mission file's truth and the UAV pose on uav/odom, a timer at rate_hz publishes
+shadows/observed_mask (nav_msgs/OccupancyGrid on the shadow predictor's water grid, −1 outside
+the footprint). The mission clock starts at the stamp of the bridge's first /diagnostics status
+in phase "commanding" from this namespace, or at startup. Until then the shadows stay where they
+are at t = 0. Parameters: glintguard_sim.shadow_camera.ShadowCameraConfig, all read-only.
+"""
+
+import math
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy import qos
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+from glintguard_common import node_params, topics
+from glintguard_common import ros_convert as rc
+from glintguard_common.state import UAVState
+from glintguard_sim.scenario import Scenario
+from glintguard_sim.shadow_camera import ShadowCamera, ShadowCameraConfig
+
+
+class ShadowCameraNode(Node):
+    def __init__(self) -> None:
+        super().__init__("shadow_camera")
+        self.config = node_params.declare(self, ShadowCameraConfig(), ParameterDescriptor, FloatingPointRange,
+                                          IntegerRange, rclpy.Parameter.Type)
+        self.camera = ShadowCamera(Scenario.load(self.config.mission_file), self.config)
+        self.state: UAVState | None = None
+        self.mission_start = self.now() if self.config.clock_start == "startup" else math.nan
+        self.bridge_prefix = self.get_namespace().rstrip("/") + "/"
+        self.pub = self.create_publisher(rc.rclpy_types(topics.OBSERVED_MASK.msgtype), topics.OBSERVED_MASK.name,
+                                         node_params.qos_profile(topics.OBSERVED_MASK.qos, qos))
+        self.create_subscription(rc.rclpy_types(topics.ODOM.msgtype), topics.ODOM.name, self.on_odom,
+                                 node_params.qos_profile(topics.ODOM.qos, qos))
+        self.create_subscription(rc.rclpy_types(topics.DIAGNOSTICS.msgtype), topics.DIAGNOSTICS.name,
+                                 self.on_diagnostics, node_params.qos_profile(topics.DIAGNOSTICS.qos, qos))
+        self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
+
+    def now(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def on_odom(self, msg) -> None:
+        try:
+            self.state = rc.odometry_to_state(msg)
+        except ValueError as err:
+            self.get_logger().warning(f"odometry dropped: {err}", throttle_duration_sec=1.0)
+
+    def on_diagnostics(self, msg) -> None:
+        if not math.isnan(self.mission_start):
+            return
+        for status in msg.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if status.name.startswith(self.bridge_prefix) and values.get("phase") == "commanding":
+                self.mission_start = rc.from_time(msg.header.stamp)
+                self.get_logger().info(f"mission clock starts at {self.mission_start:.2f} s ({status.name})")
+
+    def on_timer(self) -> None:
+        now, s = self.now(), self.state
+        if s is None or now - s.t > self.config.pose_timeout_s:
+            self.get_logger().warning("no recent pose on uav/odom: no frame", throttle_duration_sec=5.0)
+            return
+        t = 0.0 if math.isnan(self.mission_start) else max(now - self.mission_start, 0.0)
+        try:
+            frame = self.camera.frame(t, s.position, s.yaw)
+        except ValueError as err:
+            self.get_logger().warning(f"no frame: {err}", throttle_duration_sec=5.0)
+            return
+        if frame is not None:
+            grid = self.camera.grid
+            self.pub.publish(rc.mask_to_occupancy(frame, grid.origin, grid.cell, now, rc.rclpy_types))
+
+
+def main(args=None) -> None:
+    rclpy.init(args=args)
+    node = ShadowCameraNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
