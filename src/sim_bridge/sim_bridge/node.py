@@ -72,7 +72,8 @@ class BridgeNode(Node):
                   "setpoint_age_s": f"{s.setpoint_age_s:.2f}", "holding": s.holding,
                   "rejected_setpoints": s.rejected_setpoints, "clamped_setpoints": s.clamped_setpoints}
         ok = s.link_ok and s.phase not in ("failed", "released")
-        self.diag.publish(rc.diagnostics("glintguard: MAVLink bridge", ok, s.reason or s.phase, values,
+        name = f"{self.get_fully_qualified_name()}: MAVLink bridge"  # e.g. /uav1/sim_bridge: one per UAV
+        self.diag.publish(rc.diagnostics(name, ok, s.reason or s.phase, values,
                                          self.get_clock().now().nanoseconds * 1e-9, rc.rclpy_types))
 
     def destroy_node(self) -> None:

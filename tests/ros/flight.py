@@ -1,0 +1,140 @@
+"""A whole mission flown through ROS 2: the launch file's suite with the simulated shadow camera, the
+MAVLink vehicle simulator (the calibrated ArduPilot response), and ``ros2 bag record -s mcap`` of
+every topic; a listener that follows the flight like a user would, until the goal."""
+
+from __future__ import annotations
+
+import csv
+import math
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from ament_index_python.packages import get_package_share_directory
+from diagnostic_msgs.msg import DiagnosticArray
+from launch import LaunchDescription
+from launch.actions import ExecuteProcess, IncludeLaunchDescription
+from launch.launch_description_sources import PythonLaunchDescriptionSource
+
+from glintguard_common import node_params, topics
+from glintguard_common import ros_convert as rc
+from glintguard_sim.scenario import Scenario, generate
+
+NAMESPACE = "/uav1"
+SUN_UTC = "2024-07-15T04:00:00"  # noon at the site: the predictor's sun is up
+ENGAGE_S = 90.0  # boot, arm and take-off to the survey altitude, at most
+RECORDED = [t for t in topics.ALL]
+
+
+def full(t: topics.Topic) -> str:
+    return t.name if t.name.startswith("/") else f"{NAMESPACE}/{t.name}"
+
+
+@dataclass
+class Flight:
+    family: str
+    seed: int
+    port: int
+    out: Path = field(default_factory=lambda: Path(tempfile.mkdtemp(prefix="glintguard_ros_flight_")))
+
+    @property
+    def mission_file(self) -> Path:
+        return self.out / "mission.json"
+
+    @property
+    def bag(self) -> Path:
+        return self.out / "bag"
+
+    @property
+    def target_log(self) -> Path:
+        return self.out / "targets.csv"
+
+    def scenario(self) -> Scenario:
+        return Scenario.load(self.mission_file)
+
+    def launch_description(self, ready) -> LaunchDescription:
+        generate(self.family, self.seed).save(self.mission_file)
+        share = get_package_share_directory("glintguard_bringup")
+        vehicle = ExecuteProcess(cmd=["glintguard", "vehicle-sim", "--listen", f"udpin:127.0.0.1:{self.port}",
+                                      "--autopilot", "ardupilot", "--boot-s", "2", "--target-log",
+                                      str(self.target_log)], output="screen")
+        suite = IncludeLaunchDescription(
+            PythonLaunchDescriptionSource(f"{share}/launch/glintguard.launch.py"),
+            launch_arguments={"mission_file": str(self.mission_file), "autopilot": "ardupilot",
+                              "connection_url": f"udpout:127.0.0.1:{self.port}", "allow_arming": "true",
+                              "namespace": NAMESPACE.strip("/"), "sim_camera": "true", "sun_utc": SUN_UTC}.items())
+        bag = ExecuteProcess(cmd=["ros2", "bag", "record", "-s", "mcap", "-o", str(self.bag),
+                                  *[full(t) for t in RECORDED]], output="screen")
+        return LaunchDescription([vehicle, suite, bag, ready])
+
+
+@dataclass
+class Listened:
+    """What the listener heard: odometry rows (stamp, x, y, z), setpoint and altitude-command receive
+    times and stamps, and the mission clock's start (the bridge's first "commanding" status)."""
+
+    odom: list = field(default_factory=list)
+    setpoints: list = field(default_factory=list)  # (monotonic receive time, stamp)
+    altitude: list = field(default_factory=list)  # (stamp, target altitude, active)
+    mission_start: float = math.nan
+    start_wall: float = math.nan
+    goal_wall: float = math.nan
+
+    def trajectory(self) -> np.ndarray:
+        """(t, x, y, z) rows in mission time from the mission clock's start."""
+        rows = np.array(self.odom).reshape(-1, 4)
+        rows = rows[rows[:, 0] >= self.mission_start]
+        rows[:, 0] -= self.mission_start
+        return rows
+
+
+def listen(scenario: Scenario, timeout_s: float) -> Listened:
+    """Follow the flight until the UAV is within the goal radius (or ``timeout_s``)."""
+    heard = Listened()
+    rclpy.init()
+    node = rclpy.create_node("glintguard_flight_listener")
+    qos = {t: node_params.qos_profile(t.qos, rclpy.qos) for t in topics.ALL}
+
+    def on_odom(msg) -> None:
+        p = rc.xyz(msg.pose.pose.position)
+        heard.odom.append((rc.from_time(msg.header.stamp), *p))
+        if not math.isnan(heard.mission_start) and math.isnan(heard.goal_wall) and \
+                np.linalg.norm(p[:2] - scenario.goal[:2]) <= scenario.goal_radius:
+            heard.goal_wall = time.monotonic()
+
+    def on_diag(msg) -> None:
+        for s in msg.status:
+            values = {kv.key: kv.value for kv in s.values}
+            if math.isnan(heard.mission_start) and s.name.startswith(NAMESPACE + "/") \
+                    and values.get("phase") == "commanding":
+                heard.mission_start, heard.start_wall = rc.from_time(msg.header.stamp), time.monotonic()
+
+    node.create_subscription(rc.rclpy_types(topics.ODOM.msgtype), full(topics.ODOM), on_odom, qos[topics.ODOM])
+    node.create_subscription(DiagnosticArray, topics.DIAGNOSTICS.name, on_diag, qos[topics.DIAGNOSTICS])
+    node.create_subscription(rc.rclpy_types(topics.SETPOINT.msgtype), full(topics.SETPOINT),
+                             lambda m: heard.setpoints.append((time.monotonic(), rc.from_time(m.header.stamp))),
+                             qos[topics.SETPOINT])
+    node.create_subscription(rc.rclpy_types(topics.ALTITUDE.msgtype), full(topics.ALTITUDE),
+                             lambda m: heard.altitude.append((rc.from_time(m.header.stamp), m.target_altitude,
+                                                              m.active)), qos[topics.ALTITUDE])
+    end = time.monotonic() + timeout_s
+    try:
+        while time.monotonic() < end and math.isnan(heard.goal_wall):
+            rclpy.spin_once(node, timeout_sec=0.1)
+    finally:
+        node.destroy_node()
+        rclpy.shutdown()
+    return heard
+
+
+def rate_hz(times: np.ndarray) -> float:
+    return (len(times) - 1) / (times[-1] - times[0]) if len(times) > 1 else 0.0
+
+
+def vehicle_target_times(target_log: Path, modes: tuple[str, ...] = ("GUIDED",)) -> np.ndarray:
+    """Receive times at the vehicle simulator of the targets it got in the command mode."""
+    with target_log.open() as fh:
+        return np.array([float(r["t"]) for r in csv.DictReader(fh) if r["mode"] in modes])

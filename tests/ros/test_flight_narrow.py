@@ -1,0 +1,52 @@
+"""A narrow mission through the ROS 2 graph (launch_testing): where the clear channel between the bank
+shadows narrows, dfaa/altitude_command takes the UAV below 60 m, and back up to the survey altitude
+after it; the flight stays outside every true shadow."""
+
+import json
+import unittest
+
+import numpy as np
+import pytest
+
+rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced: make test-ros runs these")
+launch_testing = pytest.importorskip("launch_testing", reason="launch_testing comes with ROS 2")
+
+from glintguard_sim import metrics  # noqa: E402
+
+from .flight import ENGAGE_S, Flight, listen  # noqa: E402
+
+FLIGHT = Flight("narrow", seed=1, port=14583)
+LOW_M = 60.0
+
+
+@pytest.mark.launch_test
+def generate_test_description():
+    return FLIGHT.launch_description(launch_testing.actions.ReadyToTest())
+
+
+class TestNarrowFlight(unittest.TestCase):
+    def test_dfaa_descends_below_60_m_in_the_narrow_channel_and_climbs_back(self) -> None:
+        scenario = FLIGHT.scenario()
+        heard = listen(scenario, ENGAGE_S + scenario.time_limit)
+        self.assertFalse(np.isnan(heard.goal_wall), "the UAV did not reach the goal")
+        traj = heard.trajectory()
+        commands = np.array([row for row in heard.altitude if row[0] >= heard.mission_start]).reshape(-1, 3)
+        low = np.nonzero(traj[:, 3] < LOW_M)[0]
+        gammas = metrics.true_gammas(traj[:, 1:4], traj[:, 0], scenario.obstacle_arrays())
+        result = {"flight_time_s": float(traj[-1, 0]), "min_altitude_m": float(traj[:, 3].min()),
+                  "min_commanded_m": float(commands[:, 1].min()) if len(commands) else None,
+                  "time_below_60_m_s": float(len(low) / max(len(traj) - 1, 1) * traj[-1, 0]),
+                  "final_altitude_m": float(traj[-1, 3]), "min_gamma": float(gammas.min())}
+        (FLIGHT.out / "result.json").write_text(json.dumps(result, indent=1))
+        print(f"narrow seed {FLIGHT.seed} through ROS 2: {result}")
+        self.assertTrue(len(commands) and commands[:, 1].min() < LOW_M, result)
+        self.assertGreater(len(low), 0, f"never below {LOW_M} m: {result}")
+        after = traj[low[-1]:, 3]
+        self.assertGreater(after.max(), scenario.survey_altitude - 10.0, f"did not climb back: {result}")
+        self.assertGreater(gammas.min(), 1.0, f"a sample inside a true shadow: {result}")
+
+
+@launch_testing.post_shutdown_test()
+class TestAfterTheFlight(unittest.TestCase):
+    def test_every_process_exited_cleanly(self, proc_info) -> None:
+        launch_testing.asserts.assertExitCodes(proc_info, allowable_exit_codes=[0, -2, 130])
