@@ -3,6 +3,7 @@ project(glintguard_msgs)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(builtin_interfaces REQUIRED)
 find_package(geometry_msgs REQUIRED)
 find_package(std_msgs REQUIRED)
 
@@ -12,7 +13,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Setpoint.msg"
   "msg/AltitudeCommand.msg"
   "msg/PlannerStatus.msg"
-  DEPENDENCIES geometry_msgs std_msgs
+  DEPENDENCIES builtin_interfaces geometry_msgs std_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

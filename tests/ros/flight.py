@@ -138,3 +138,82 @@ def vehicle_target_times(target_log: Path, modes: tuple[str, ...] = ("GUIDED",))
     """Receive times at the vehicle simulator of the targets it got in the command mode."""
     with target_log.open() as fh:
         return np.array([float(r["t"]) for r in csv.DictReader(fh) if r["mode"] in modes])
+
+
+def setpoint_rows(bag: Path, topic: str) -> np.ndarray:
+    """(stamp, x, y, z, vx, vy, vz) of every setpoint on ``topic`` of a bag."""
+    from glintguard_sim.bags import read_bag
+
+    rows = [(rc.from_time(m.header.stamp), *rc.xyz(m.position), *rc.xyz(m.velocity))
+            for _, _, m in read_bag(bag, (topic,))]
+    return np.array(rows).reshape(-1, 7)
+
+
+def altitude_rows(bag: Path, topic: str) -> np.ndarray:
+    """(stamp, target altitude, active) of every altitude command on ``topic`` of a bag."""
+    from glintguard_sim.bags import read_bag
+
+    rows = [(rc.from_time(m.header.stamp), m.target_altitude, m.active) for _, _, m in read_bag(bag, (topic,))]
+    return np.array(rows, dtype=float).reshape(-1, 3)
+
+
+def deviation(replayed: np.ndarray, recorded: np.ndarray, columns: slice) -> np.ndarray:
+    """|replayed − recorded interpolated at the replayed stamps| per replayed row inside the recorded span."""
+    inside = (replayed[:, 0] >= recorded[0, 0]) & (replayed[:, 0] <= recorded[-1, 0])
+    r = replayed[inside]
+    interp = np.column_stack([np.interp(r[:, 0], recorded[:, 0], recorded[:, c])
+                              for c in range(columns.start, columns.stop)])
+    return np.linalg.norm(r[:, columns] - interp, axis=1)
+
+
+def play_into_planner_and_dfaa(flight: Flight, start: float, end: float, rate: float) -> Path:
+    """``ros2 bag play --clock`` of the recorded inputs between log times ``start`` and ``end`` into a
+    planner and a DFAA node alone (namespace /replay, use_sim_time, the live nodes' parameters);
+    their outputs recorded with ``ros2 bag record``. The bag of those outputs."""
+    from glintguard_common.deployment import node_overrides
+
+    from .graph import NodeProcess, wait_for
+
+    out = flight.out / "replayed"
+    overrides = node_overrides(str(flight.mission_file), "ardupilot")
+    inputs = {"ifds_planner": (topics.ODOM, topics.OBSTACLES, topics.ALTITUDE),
+              "dfaa_altitude": (topics.ODOM, topics.OBSTACLES, topics.STATUS)}
+    nodes = [NodeProcess(pkg, f"{pkg}_node", pkg, flight.out / f"replay_{pkg}.log",
+                         {"use_sim_time": "true", "mission_file": flight.mission_file, **overrides[pkg]},
+                         ("-r", "__ns:=/replay", *[a for t in ins for a in ("-r", f"{t.name}:={full(t)}")]))
+             for pkg, ins in inputs.items()]
+    outputs = ["/replay/" + t.name for t in (topics.SETPOINT, topics.STATUS, topics.ALTITUDE)]
+    recorder = NodeProcess.command(["ros2", "bag", "record", "-s", "mcap", "-o", str(out), *outputs],
+                                   flight.out / "replay_record.log")
+    try:
+        assert wait_for(lambda: recorder.log().count("Subscribed to topic") >= len(outputs), 60.0), recorder.log()
+        first = bag_start(flight.bag)
+        play = ["ros2", "bag", "play", str(flight.bag), "--clock", "100", "--rate", str(rate),
+                "--start-offset", f"{start - first:.3f}", "--playback-duration", f"{end - start:.3f}",
+                "--topics", *[full(t) for t in (topics.ODOM, topics.OBSTACLES, topics.ALTITUDE, topics.STATUS)]]
+        player = NodeProcess.command(play, flight.out / "replay_play.log")
+        assert wait_for(lambda: not player.alive(), (end - start) / rate + 60.0), player.log()
+        time.sleep(1.0)
+    finally:
+        for p in (recorder, *nodes):
+            p.interrupt(10.0)
+            p.kill()
+    return out
+
+
+def bag_start(bag: Path) -> float:
+    """The log time [s] of a bag's first message (metadata.yaml)."""
+    from rosbags.rosbag2 import Reader
+
+    with Reader(bag) as reader:
+        return reader.start_time * 1e-9
+
+
+def step_mismatches(replayed: np.ndarray, recorded: np.ndarray, column: int, window_s: float) -> np.ndarray:
+    """Replayed rows whose value differs from the recorded one in force at their stamp, except within
+    ``window_s`` of a recorded change (a step signal seen by timers of another phase)."""
+    inside = replayed[(replayed[:, 0] >= recorded[0, 0]) & (replayed[:, 0] <= recorded[-1, 0])]
+    held = recorded[np.searchsorted(recorded[:, 0], inside[:, 0], side="right") - 1, column]
+    changes = recorded[1:, 0][np.diff(recorded[:, column]) != 0]
+    near = np.array([np.any(np.abs(changes - t) <= window_s) for t in inside[:, 0]], dtype=bool)
+    return inside[(np.abs(inside[:, column] - held) > 1e-6) & ~near]

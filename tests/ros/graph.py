@@ -24,15 +24,22 @@ class NodeProcess:
     """``ros2 run package executable`` with the node's shipped YAML and overrides; output to a file."""
 
     def __init__(self, package: str, executable: str, name: str, log: Path, params: dict | None = None,
-                 ros_args: tuple[str, ...] = ()) -> None:
-        args = ["ros2", "run", package, executable, "--ros-args", "--params-file", str(CONFIG / f"{name}.yaml")]
-        for k, v in (params or {}).items():
-            args += ["-p", f"{k}:={v}"]
+                 ros_args: tuple[str, ...] = (), argv: list[str] | None = None) -> None:
+        if argv is None:
+            argv = ["ros2", "run", package, executable, "--ros-args", "--params-file", str(CONFIG / f"{name}.yaml")]
+            for k, v in (params or {}).items():
+                argv += ["-p", f"{k}:={_param(v)}"]
+            argv += ros_args
         self.name, self.log_path = name, log
         self._out = log.open("w")
-        self.proc = subprocess.Popen([*args, *ros_args], stdout=self._out, stderr=subprocess.STDOUT,
+        self.proc = subprocess.Popen(argv, stdout=self._out, stderr=subprocess.STDOUT,
                                      start_new_session=True,  # a process group of its own, as a terminal's
                                      env={**os.environ, "PYTHONUNBUFFERED": "1", "RCUTILS_COLORIZED_OUTPUT": "0"})
+
+    @classmethod
+    def command(cls, argv: list[str], log: Path) -> NodeProcess:
+        """Any command (``ros2 bag ...``) run the same way."""
+        return cls("", "", argv[0], log, argv=argv)
 
     def alive(self) -> bool:
         return self.proc.poll() is None
@@ -56,6 +63,11 @@ class NodeProcess:
             os.killpg(self.proc.pid, signal.SIGKILL)
             self.proc.wait()
         self._out.close()
+
+
+def _param(value) -> str:
+    """A -p value in ROS's YAML syntax (lists as [a, b])."""
+    return "[" + ", ".join(str(float(v)) for v in value) + "]" if isinstance(value, (list, tuple)) else str(value)
 
 
 class Driver:

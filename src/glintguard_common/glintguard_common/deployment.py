@@ -6,7 +6,7 @@
   planner's top altitude.
 * The take-off altitude is the mission's survey altitude.
 * The planner's flight envelope is matched to the vehicle's calibrated response model
-  (``vehicle_model.matched_envelope``). DFAA's look-ahead timing uses the same cruise speed,
+  (``vehicle_model.matched_envelope``), as the simulation's ``SimConfig(vehicle=...)`` does,
   and the bridge leads its targets by the model's response delay.
 
 ``glintguard fly`` applies the same frame and fence to its own loop.
@@ -69,8 +69,7 @@ def node_overrides(mission_file: str, vehicle: str, envelope: FlightEnvelope | N
     lead = CALIBRATED[vehicle].delay_s if vehicle in CALIBRATED else 0.0
     return {
         "ifds_planner": {**envelope_params(env), "survey_altitude": frame.survey_altitude},
-        "dfaa_altitude": {"core.width.cruise_speed": env.cruise_speed,
-                          "core.guidance.survey_altitude_m": frame.survey_altitude},
+        "dfaa_altitude": {"core.guidance.survey_altitude_m": frame.survey_altitude},
         "sim_bridge": {"map_origin": [float(v) for v in frame.start], "bridge.takeoff_altitude_m":
                        frame.survey_altitude, "bridge.target_lead_s": lead,
                        "bridge.geofence.x_min": x_min, "bridge.geofence.x_max": x_max,

@@ -120,12 +120,16 @@ def msg_to_altitude(msg) -> AltitudeCommand:
                            msg.gsd, msg.k_h, msg.max_rate)
 
 
-def status_to_msg(status, t: float, types: TypeLookup):
-    """``status``: an ifds_planner PlannerStatus (duck-typed: no planner import here)."""
+def status_to_msg(status, t: float, types: TypeLookup, inputs: tuple[float, float, float] | None = None):
+    """``status``: an ifds_planner PlannerStatus (duck-typed: no planner import here); ``inputs``: the
+    stamps of the state, obstacles and altitude command the cycle used (PlannerCore.input_stamps;
+    a non-finite one is written as 0, none)."""
+    stamps = [to_time(s if math.isfinite(s) else 0.0, types) for s in (inputs or (0.0, 0.0, 0.0))]
     return types("glintguard_msgs/msg/PlannerStatus")(
         header=header(t, types), mode=status.mode, feasible=bool(status.feasible),
         fallback_active=bool(status.fallback_active), step_time=float(status.step_time_s),
-        candidates=int(status.candidates), best_cost=float(status.best_cost), message=status.message)
+        candidates=int(status.candidates), best_cost=float(status.best_cost), message=status.message,
+        state_stamp=stamps[0], obstacles_stamp=stamps[1], altitude_stamp=stamps[2])
 
 
 def path_to_msg(points: np.ndarray, t: float, dt: float, types: TypeLookup):

@@ -30,12 +30,17 @@ _DTYPES = {"bool": np.bool_, "byte": np.uint8, "char": np.uint8, "int8": np.int8
 
 
 def msg_dir() -> Path:
-    """Where the project's .msg files are: $GLINTGUARD_MSG_DIR, else the source tree."""
+    """Where the project's .msg files are: $GLINTGUARD_MSG_DIR, else the source tree, else the
+    installed glintguard_msgs of a sourced ROS 2 workspace (share/glintguard_msgs/msg)."""
     env = os.environ.get("GLINTGUARD_MSG_DIR")
-    path = Path(env) if env else Path(__file__).resolve().parents[2] / MSG_PACKAGE / "msg"
-    if not path.is_dir():
-        raise FileNotFoundError(f"no {MSG_PACKAGE} message directory at {path} (set GLINTGUARD_MSG_DIR)")
-    return path
+    candidates = [Path(env)] if env else [Path(__file__).resolve().parents[2] / MSG_PACKAGE / "msg",
+                                          *(Path(p) / "share" / MSG_PACKAGE / "msg" for p in
+                                            os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p)]
+    for path in candidates:
+        if path.is_dir():
+            return path
+    raise FileNotFoundError(f"no {MSG_PACKAGE} message directory in {[str(c) for c in candidates]} "
+                            "(set GLINTGUARD_MSG_DIR)")
 
 
 @cache
@@ -113,11 +118,12 @@ class BagWriter:
         self.writer.close()
 
 
-def read_bag(path: Path) -> Iterator[tuple[str, float, object]]:
-    """(topic, time [s], message) in timestamp order."""
+def read_bag(path: Path, topics: tuple[str, ...] | None = None) -> Iterator[tuple[str, float, object]]:
+    """(topic, log time [s], message) in log-time order; only ``topics`` when given."""
     store = typestore()
     with Reader(path) as reader:
-        for conn, stamp, raw in reader.messages():
+        conns = [c for c in reader.connections if topics is None or c.topic in topics]
+        for conn, stamp, raw in reader.messages(connections=conns):
             yield conn.topic, stamp * 1e-9, store.deserialize_cdr(raw, conn.msgtype)
 
 

@@ -177,7 +177,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("bag", type=Path)
     p.add_argument("--out", type=Path, required=True, help="bag directory (must not exist)")
     p.add_argument("--no-dfaa", action="store_true")
+    p.add_argument("--mission", type=Path, default=None, help="mission file (default: BAG/scenario.json)")
+    p.add_argument("--namespace", default="", help="the recorded topics' namespace, e.g. /uav1 (a live bag)")
     _yaml(p)
+    _vehicle(p)
 
     p = sub.add_parser("dfaa-ablation", help="IFDS+MPC with and without DFAA on the narrow family (Fig. 13)")
     p.add_argument("--scenario", choices=FAMILIES, default="narrow")
@@ -223,7 +226,7 @@ def main(argv: list[str] | None = None) -> int:
             return 0 if summary["success"] else 1
         if args.command in ("record", "replay"):
             info = (record(generate(args.scenario, args.seed), args.out, cfg) if args.command == "record"
-                    else replay(args.bag, args.out, cfg))
+                    else replay(args.bag, args.out, cfg, args.mission, args.namespace))
             print(json.dumps({k: v for k, v in info.items() if not isinstance(v, float) or k == "path_length_m"}))
             print(f"wrote {args.out}")
             return 0

@@ -7,17 +7,21 @@ altitude commands, setpoints, predicted paths, planner status — and the
 scenario as ``scenario.json`` beside the bag's metadata (the river the nodes
 are configured with).
 
-replay: each node core gets the recorded inputs it subscribes to, in
-timestamp order — the planner core odometry, obstacles and altitude commands,
-ticked at every recorded odometry time (its 10 Hz timer); the DFAA core
-odometry, obstacles and the recorded planner status — and their outputs go to
-a new bag under the same topic names. The shadow predictor is not replayed:
-in the super-ellipsoid families its output is the recorded input itself.
+replay: each node core gets the recorded inputs it subscribes to, in log-time
+order — the planner core odometry, obstacles and altitude commands, the DFAA
+core odometry, obstacles and the recorded planner status — and is ticked at
+the stamps of the outputs it recorded (its timer's instants: every control
+step of a simulated mission, the 10 Hz ticks of a live node). A live planner
+status names the stamps of the state, obstacles and command its tick used: the
+replayed tick gets exactly those messages. The outputs go
+to a new bag under the same topic names. A live bag (``ros2 bag record`` of a
+namespaced graph) is read with ``namespace`` and the mission file. The shadow
+predictor is not replayed: its output is the recorded obstacles.
 """
 
 from __future__ import annotations
 
-from itertools import groupby
+from contextlib import suppress
 from pathlib import Path
 
 import numpy as np
@@ -54,7 +58,8 @@ def record(scenario: Scenario, out: Path, cfg: SimConfig | None = None) -> dict:
             writer.write(ALTITUDE, t, rc.altitude_to_msg(command, types))
         writer.write(SETPOINT, t, rc.setpoint_to_msg(result.setpoint, types))
         writer.write(PATH, t, rc.path_to_msg(result.predicted_path, t, dt, types))
-        writer.write(STATUS, t, rc.status_to_msg(result.status, t, types))
+        used = (t, t, command.t if command is not None else -np.inf)  # what this step's tick planned from
+        writer.write(STATUS, t, rc.status_to_msg(result.status, t, types, used))
         steps[0] += 1
 
     try:
@@ -65,46 +70,92 @@ def record(scenario: Scenario, out: Path, cfg: SimConfig | None = None) -> dict:
     return {"messages": writer.count, "steps": steps[0], **episode.metrics()}
 
 
-def replay(bag: Path, out: Path, cfg: SimConfig | None = None) -> dict:
+def _events(bag: Path, namespace: str) -> list[tuple[float, int, str, object]]:
+    """(time, order, topic, message) sorted: inputs at their log time (order 0), then the ticks of the
+    planner and DFAA at the stamps of the status and command they recorded (order 1: after the inputs
+    logged by then; a setpoint is stamped for the next step, a status at its tick)."""
+    prefix = namespace.rstrip("/") + "/" if namespace else ""
+    wanted = {prefix + t.name: t.name for t in (ODOM, OBSTACLES, ALTITUDE, STATUS)}
+    events = []
+    for topic, t, msg in read_bag(bag, tuple(wanted)):
+        name = wanted[topic]
+        if name in (STATUS.name, ALTITUDE.name):  # the node ticked at this message's stamp
+            events.append((rc.from_time(msg.header.stamp), 1, "tick:" + name, msg))
+        events.append((t, 0, name, msg))
+    return sorted(events, key=lambda e: (e[0], e[1]))
+
+
+class _Inputs:
+    """The planner's inputs by stamp: a live status names the ones its tick used, and the replayed
+    tick gets exactly those. Which message a live node had at its tick is a race: the recorder may
+    log it after the tick, so the index covers the whole bag."""
+
+    KINDS = {ODOM.name: "odom", OBSTACLES.name: "obstacles", ALTITUDE.name: "altitude"}
+
+    def __init__(self, events) -> None:
+        self.by_stamp: dict[str, dict[tuple[int, int], object]] = {k: {} for k in self.KINDS.values()}
+        convert = {"odom": rc.odometry_to_state, "obstacles": lambda m: rc.msg_to_obstacles(m)[:2],
+                   "altitude": rc.msg_to_altitude}
+        for _, order, topic, msg in events:
+            kind = self.KINDS.get(topic) if order == 0 else None
+            if kind is not None:
+                with suppress(ValueError):  # a malformed one: dropped, as the node dropped it
+                    self.by_stamp[kind][(msg.header.stamp.sec, msg.header.stamp.nanosec)] = convert[kind](msg)
+
+    def restore(self, planner: PlannerCore, status) -> None:
+        for kind, stamp in (("odom", status.state_stamp), ("obstacles", status.obstacles_stamp),
+                            ("altitude", status.altitude_stamp)):
+            value = self.by_stamp[kind].get((stamp.sec, stamp.nanosec))
+            if value is None:  # not named (a simulated bag) or not recorded: the latest logged one stays
+                continue
+            if kind == "odom":
+                planner.on_state(value)
+            elif kind == "obstacles":
+                planner.on_obstacles(*value)
+            else:
+                planner.on_altitude(value)
+
+
+def replay(bag: Path, out: Path, cfg: SimConfig | None = None, mission: Path | None = None,
+           namespace: str = "") -> dict:
+    """``namespace``: the recorded topics' (a live bag of ``/uav1``); ``mission``: the mission file
+    (default: the bag's scenario.json)."""
     cfg = cfg or SimConfig()
     if out.exists():
         raise FileExistsError(f"{out} exists: a bag is never overwritten")
-    scenario = Scenario.load(bag / "scenario.json")
+    scenario = Scenario.load(mission or bag / "scenario.json")
     types, env = rosbags_types(), cfg.envelope
     planner = PlannerCore(make_planner("ifds_mpc", scenario, cfg), env, CoreConfig(safety_margin_m=cfg.safety_margin_m))
     dfaa = DfaaCore(scenario.river, CAMERAS[cfg.camera], cfg.dfaa_config)
     writer = BagWriter(out, (SETPOINT, PATH, STATUS, ALTITUDE))
     ticks = errors = 0
+    events = _events(bag, namespace)
+    used = _Inputs(events)
     try:
-        for t, group in groupby(read_bag(bag), key=lambda item: item[1]):
-            odom_seen = False
-            for topic, _, msg in group:
-                try:
-                    if topic == ODOM.name:
-                        state = rc.odometry_to_state(msg)
-                        planner.on_state(state)
-                        dfaa.on_state(state)
-                        odom_seen = True
-                    elif topic == OBSTACLES.name:
-                        obs, stamp, _ = rc.msg_to_obstacles(msg)
-                        planner.on_obstacles(obs, stamp)
-                        dfaa.on_obstacles(obs, stamp)
-                    elif topic == ALTITUDE.name:
-                        planner.on_altitude(rc.msg_to_altitude(msg))
-                    elif topic == STATUS.name:
-                        dfaa.on_planner_status(msg.feasible, msg.fallback_active)
-                except ValueError:
-                    errors += 1  # a malformed message is dropped, as the nodes do
-            if not odom_seen:
-                continue
-            result = planner.tick(t)
-            if result is not None:
-                writer.write(SETPOINT, t, rc.setpoint_to_msg(result.setpoint, types))
-                writer.write(PATH, t, rc.path_to_msg(result.predicted_path, t, env.dt, types))
-                writer.write(STATUS, t, rc.status_to_msg(result.status, t, types))
-                ticks += 1
-            command = dfaa.tick(t)
-            if command is not None:
+        for t, _, topic, msg in events:
+            try:
+                if topic == ODOM.name:
+                    state = rc.odometry_to_state(msg)
+                    planner.on_state(state)
+                    dfaa.on_state(state)
+                elif topic == OBSTACLES.name:
+                    obs, stamp, _ = rc.msg_to_obstacles(msg)
+                    planner.on_obstacles(obs, stamp)
+                    dfaa.on_obstacles(obs, stamp)
+                elif topic == ALTITUDE.name:
+                    planner.on_altitude(rc.msg_to_altitude(msg))
+                elif topic == STATUS.name:
+                    dfaa.on_planner_status(msg.feasible, msg.fallback_active)
+            except ValueError:
+                errors += 1  # a malformed message is dropped, as the nodes do
+            if topic == "tick:" + STATUS.name:
+                used.restore(planner, msg)
+                if (result := planner.tick(t)) is not None:
+                    writer.write(SETPOINT, t, rc.setpoint_to_msg(result.setpoint, types))
+                    writer.write(PATH, t, rc.path_to_msg(result.predicted_path, t, env.dt, types))
+                    writer.write(STATUS, t, rc.status_to_msg(result.status, t, types, planner.input_stamps()))
+                    ticks += 1
+            elif topic == "tick:" + ALTITUDE.name and (command := dfaa.tick(t)) is not None:
                 writer.write(ALTITUDE, t, rc.altitude_to_msg(command, types))
     finally:
         writer.close()

@@ -67,6 +67,12 @@ class PlannerCore:
             command = replace(command, target_altitude=target)
         self.altitude = command
 
+    def input_stamps(self) -> tuple[float, float, float]:
+        """Stamps of the state, obstacles and altitude command the next tick uses (−inf: none), for
+        planner/status: a replay can then give each tick exactly the inputs the live node had."""
+        return (self.state.t if self.state else -math.inf, self.obstacles_stamp,
+                self.altitude.t if self.altitude else -math.inf)
+
     def retune(self, mpc: MPCConfig) -> None:
         """New IFDS+MPC tuning from the next cycle (the passing sides are re-learnt)."""
         if not isinstance(self.planner, IfdsMpcPlanner):

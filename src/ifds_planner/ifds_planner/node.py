@@ -57,13 +57,14 @@ class PlannerNode(Node):
 
     def on_timer(self) -> None:
         now = self.now()
+        inputs = self.core.input_stamps()
         result = self.core.tick(now)  # never raises; holds on stale input
         if result is None:
             return
         self.pubs[topics.SETPOINT.name].publish(rc.setpoint_to_msg(result.setpoint, rc.rclpy_types))
         self.pubs[topics.PATH.name].publish(rc.path_to_msg(result.predicted_path, now, self.config.envelope.dt,
                                                            rc.rclpy_types))
-        self.pubs[topics.STATUS.name].publish(rc.status_to_msg(result.status, now, rc.rclpy_types))
+        self.pubs[topics.STATUS.name].publish(rc.status_to_msg(result.status, now, rc.rclpy_types, inputs))
 
     def on_parameters(self, params) -> SetParametersResult:
         config, why = node_params.update(self.config, {p.name: p.value for p in params}, DYNAMIC)
