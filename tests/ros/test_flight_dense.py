@@ -80,7 +80,9 @@ class TestAfterTheFlight(unittest.TestCase):
     def test_mavlink_targets_reached_the_vehicle_at_20_hz(self) -> None:
         t = vehicle_target_times(FLIGHT.target_log)  # all of GUIDED: take-off, mission, hold at the goal
         rate = rate_hz(t)
-        print(f"MAVLink targets at the vehicle: {rate:.2f} Hz, max gap {np.diff(t).max():.3f} s")
+        result = {"targets": len(t), "rate_hz": rate, "max_gap_s": float(np.diff(t).max())}
+        (FLIGHT.out / "targets_result.json").write_text(json.dumps(result, indent=1))
+        print(f"MAVLink targets at the vehicle: {result}")
         self.assertGreaterEqual(rate, 19.0)
 
     def test_the_live_bag_opens_in_ros2_bag_info(self) -> None:
@@ -125,6 +127,7 @@ class TestAfterTheFlight(unittest.TestCase):
         err = np.array([np.linalg.norm(a[1:4] - b[1:4]) for a, b in pairs])
         result = {"paired": len(pairs), "of": len(live), "exact_fraction": float(np.mean(err < 1e-6)),
                   "max_m": float(err.max())}
+        (FLIGHT.out / "glintguard_replay_result.json").write_text(json.dumps(result, indent=1))
         print(f"glintguard replay vs the live planner: {result}")
         # each replayed tick gets the inputs the live status names, at the live tick's instant
         self.assertEqual(len(pairs), len(live), result)

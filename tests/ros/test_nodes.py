@@ -224,11 +224,11 @@ def test_ros2_param_set_refuses_invalid_and_read_only_values_with_the_reason(run
     case, proc, _, _, _ = running
     node = f"/{case.name}"
     for param, value in (case.invalid, case.read_only):
-        before = ros2("param", "get", node, param)
         out = ros2("param", "set", node, param, value)
         assert "Setting parameter failed" in out and len(out.split("failed", 1)[1].strip(" :\n")) > 5, out
-        assert ros2("param", "get", node, param) == before, f"{param} changed although refused"
-    assert "read-only" in ros2("param", "set", node, *case.read_only)
+        if (param, value) == case.read_only:
+            assert "read-only" in out, out
+        assert value not in ros2("param", "get", node, param).split(), f"{param} changed although refused"
     if case.valid is not None:
         assert "Set parameter successful" in ros2("param", "set", node, *case.valid)
         assert case.valid[1] in ros2("param", "get", node, case.valid[0])

@@ -6,9 +6,9 @@ a timer at rate_hz. Parameters: dfaa_altitude.core.DfaaNodeConfig.
 """
 
 import rclpy
+import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy import qos
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from dfaa_altitude.core import DfaaNodeConfig, build_dfaa_core
@@ -64,12 +64,4 @@ class DfaaNode(Node):
 
 
 def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = DfaaNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    node_params.run(DfaaNode, rclpy, args)

@@ -11,7 +11,8 @@ holds the logic, tested here:
   being errors;
 * ``update``: validates a run-time change by rebuilding the config — refused
   if read-only or invalid, with the reason;
-* ``qos_profile``: a glintguard_common.topics QoS as an rclpy QoSProfile.
+* ``qos_profile``: a glintguard_common.topics QoS as an rclpy QoSProfile;
+* ``run``: every node's main (Jazzy's init / spin / shutdown).
 """
 
 from __future__ import annotations
@@ -83,3 +84,17 @@ def qos_profile(spec: QosSpec, qos):
         depth=spec.depth, history=qos.HistoryPolicy.KEEP_LAST,
         reliability=qos.ReliabilityPolicy.RELIABLE if spec.reliable else qos.ReliabilityPolicy.BEST_EFFORT,
         durability=qos.DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local else qos.DurabilityPolicy.VOLATILE)
+
+
+def run(make_node, rclpy, args=None) -> None:
+    """Init, spin ``make_node()`` until Ctrl-C (SIGINT) or an external shutdown, then destroy it and
+    shut down: exit code 0, no traceback. ``rclpy``: the rclpy module."""
+    rclpy.init(args=args)
+    node = make_node()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()

@@ -12,9 +12,9 @@ are at t = 0. Parameters: glintguard_sim.shadow_camera.ShadowCameraConfig, all r
 import math
 
 import rclpy
+import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy import qos
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from glintguard_common import node_params, topics
@@ -76,13 +76,5 @@ class ShadowCameraNode(Node):
 
 
 def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = ShadowCameraNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    node_params.run(ShadowCameraNode, rclpy, args)
 

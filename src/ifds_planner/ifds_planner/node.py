@@ -6,9 +6,9 @@ timer (ROS time: sim time works). Parameters: ifds_planner.core.PlannerNodeConfi
 """
 
 import rclpy
+import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
 from rclpy import qos
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from glintguard_common import node_params, topics
@@ -76,12 +76,4 @@ class PlannerNode(Node):
 
 
 def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = PlannerNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    node_params.run(PlannerNode, rclpy, args)

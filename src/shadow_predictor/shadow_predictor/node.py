@@ -11,9 +11,9 @@ from datetime import UTC, datetime
 
 import numpy as np
 import rclpy
+import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy import qos
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from glintguard_common import node_params, topics
@@ -73,12 +73,4 @@ class ShadowPredictorNode(Node):
 
 
 def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = ShadowPredictorNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    node_params.run(ShadowPredictorNode, rclpy, args)

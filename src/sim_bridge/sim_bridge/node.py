@@ -15,10 +15,10 @@ import time
 
 import numpy as np
 import rclpy
+import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy import qos
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from glintguard_common import node_params, topics
@@ -82,12 +82,4 @@ class BridgeNode(Node):
 
 
 def main(args=None) -> None:
-    rclpy.init(args=args)
-    node = BridgeNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    node_params.run(BridgeNode, rclpy, args)
