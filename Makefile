@@ -17,7 +17,7 @@ NODES  := $(wildcard src/*/*/node.py)
 JSTAMP := $(JAZZY)/.installed
 PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/sim_bridge src/glintguard_sim
 
-.PHONY: demo test test-jazzy test-ros typecheck bench campaign sitl-campaign tune clean
+.PHONY: demo test test-jazzy test-ros test-ros-sitl typecheck bench campaign sitl-campaign tune clean
 
 $(STAMP): requirements-dev.txt $(wildcard src/*/setup.py)
 	$(PYTHON) -m venv $(VENV)
@@ -64,6 +64,10 @@ test-jazzy: $(JSTAMP)
 # ROS 2 Jazzy (sourced, /opt/ros/jazzy, or ../shared/ros2/install-ros), colcon build of ros2_ws, rclpy tests
 test-ros: $(JSTAMP)
 	bash tools/ros-test
+
+# the dense mission through the ROS graph against the real ArduPilot SITL (opt-in: ~4 min of real time)
+test-ros-sitl: $(JSTAMP)
+	GLINTGUARD_ROS_SITL=$(or $(AUTOPILOT),ardupilot) ROS_TESTS=tests/ros/test_flight_sitl.py bash tools/ros-test -s
 
 bench: $(STAMP)
 	$(PY) -m pytest bench -p no:cacheprovider --benchmark-only --benchmark-columns=median,mean,stddev,rounds \

@@ -35,10 +35,15 @@ def full(t: topics.Topic) -> str:
 
 @dataclass
 class Flight:
+    """``autopilot``: "vehicle-sim" (our MAVLink simulator on ``port``, ArduPilot behaviour with the
+    calibrated response), or "ardupilot" / "px4": the real SITL of ../shared/sitl, started here."""
+
     family: str
     seed: int
     port: int
+    autopilot: str = "vehicle-sim"
     out: Path = field(default_factory=lambda: Path(tempfile.mkdtemp(prefix="glintguard_ros_flight_")))
+    sitl: object = None
 
     @property
     def mission_file(self) -> Path:
@@ -58,17 +63,25 @@ class Flight:
     def launch_description(self, ready) -> LaunchDescription:
         generate(self.family, self.seed).save(self.mission_file)
         share = get_package_share_directory("glintguard_bringup")
-        vehicle = ExecuteProcess(cmd=["glintguard", "vehicle-sim", "--listen", f"udpin:127.0.0.1:{self.port}",
-                                      "--autopilot", "ardupilot", "--boot-s", "2", "--target-log",
-                                      str(self.target_log)], output="screen")
+        if self.autopilot == "vehicle-sim":
+            autopilot, url = "ardupilot", f"udpout:127.0.0.1:{self.port}"
+            vehicle = [ExecuteProcess(cmd=["glintguard", "vehicle-sim", "--listen", f"udpin:127.0.0.1:{self.port}",
+                                           "--autopilot", "ardupilot", "--boot-s", "2", "--target-log",
+                                           str(self.target_log)], output="screen")]
+        else:  # a real SITL, booted to armable before the suite starts
+            from glintguard_sim import sitl
+
+            start = sitl.start_ardupilot if self.autopilot == "ardupilot" else sitl.start_px4
+            self.sitl = start(self.out / "sitl")
+            autopilot, url, vehicle = self.autopilot, self.sitl.url, []
         suite = IncludeLaunchDescription(
             PythonLaunchDescriptionSource(f"{share}/launch/glintguard.launch.py"),
-            launch_arguments={"mission_file": str(self.mission_file), "autopilot": "ardupilot",
-                              "connection_url": f"udpout:127.0.0.1:{self.port}", "allow_arming": "true",
+            launch_arguments={"mission_file": str(self.mission_file), "autopilot": autopilot,
+                              "connection_url": url, "allow_arming": "true",
                               "namespace": NAMESPACE.strip("/"), "sim_camera": "true", "sun_utc": SUN_UTC}.items())
         bag = ExecuteProcess(cmd=["ros2", "bag", "record", "-s", "mcap", "-o", str(self.bag),
                                   *[full(t) for t in RECORDED]], output="screen")
-        return LaunchDescription([vehicle, suite, bag, ready])
+        return LaunchDescription([*vehicle, suite, bag, ready])
 
 
 @dataclass

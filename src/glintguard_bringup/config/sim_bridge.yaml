@@ -20,6 +20,7 @@ sim_bridge:
       setpoint_timeout_s: 0.5
       hold_mode_timeout_s: 3.0
       link_timeout_s: 3.0
+      restore_grace_s: 3.0
       ack_timeout_s: 1.0
       max_backoff_s: 4.0
       ready_timeout_s: 120.0

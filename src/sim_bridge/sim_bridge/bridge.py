@@ -44,7 +44,9 @@ Phases (``Phase``), each transition logged with its reason:
   hold at the last known position instead of the planner's targets (nothing
   blind); restored on the next heartbeat, the planner's targets resume. PX4
   leaves its offboard-loss Hold by itself when the stream returns (its
-  failsafe clears with its condition); the bridge never asks for a mode then.
+  failsafe clears with its condition); the bridge never asks for a mode then,
+  and for ``restore_grace_s`` after the link is back an armed vehicle still in
+  its hold is its failsafe, not a pilot (any other mode releases at once).
 """
 
 from __future__ import annotations
@@ -103,7 +105,7 @@ class BridgeCore:
         self.accel_ff = np.zeros(3)  # from the last two setpoints' velocities
         self.params: ParamSync | None = None
         self.hold_position: np.ndarray | None = None
-        self.last_heartbeat = -math.inf
+        self.last_heartbeat = self.link_restored_at = -math.inf
         self.link_ok = False
         self.engaged_at = math.nan
         self.reason = ""
@@ -154,6 +156,7 @@ class BridgeCore:
         if kind == "HEARTBEAT":
             if not self.link_ok:
                 self.log(f"link to {self.autopilot} {src} up")
+                self.link_restored_at = now
             self.last_heartbeat, self.link_ok = now, True
         elif kind == "COMMAND_ACK":
             self._on_ack(msg, now)
@@ -239,7 +242,9 @@ class BridgeCore:
             self._to(Phase.FAILED, now, f"gave up engaging after {c.ready_timeout_s:.0f} s ({self.reason})")
             return
         command_mode = COMMAND_MODE[self.autopilot]
-        if ph in ENGAGED and (t.mode != command_mode or not t.armed):
+        failsafe_hold = t.armed and t.mode == HOLD_MODE[self.autopilot] and \
+            (not self.link_ok or now - self.link_restored_at <= c.restore_grace_s)
+        if ph in ENGAGED and (t.mode != command_mode or not t.armed) and not failsafe_hold:
             why = f"mode {t.mode}" if t.mode != command_mode else "disarmed"
             self._to(Phase.RELEASED, now, f"vehicle left {command_mode} ({why}): pilot or failsafe, stopped "
                                           "commanding")

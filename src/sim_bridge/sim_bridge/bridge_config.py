@@ -36,6 +36,7 @@ class BridgeConfig:
     setpoint_timeout_s: float = 0.5
     hold_mode_timeout_s: float = 3.0
     link_timeout_s: float = 3.0
+    restore_grace_s: float = 3.0  # after a link loss, how long an armed vehicle in its hold may take to come back
     ack_timeout_s: float = 1.0
     max_backoff_s: float = 4.0
     ready_timeout_s: float = 120.0  # give up engaging after this long
@@ -54,6 +55,7 @@ class BridgeConfig:
             raise ValueError(f"autopilot must be auto, px4 or ardupilot, got {self.autopilot!r}")
         rates = (self.stream_hz, self.heartbeat_hz)
         times = (self.prestream_s, self.setpoint_timeout_s, self.hold_mode_timeout_s, self.link_timeout_s,
+                 self.restore_grace_s,
                  self.ack_timeout_s, self.max_backoff_s, self.ready_timeout_s, self.takeoff_tolerance_m)
         if not all(math.isfinite(v) and v > 0 for v in rates + times + (self.params_timeout_s,)):
             raise ValueError("rates, timeouts and tolerances must be positive and finite")

@@ -7,6 +7,7 @@ touches a socket.
 
 from __future__ import annotations
 
+import gc
 import math
 import threading
 import time
@@ -62,7 +63,10 @@ class BridgeLoop:
 
     Everyone else touches ``runtime.core`` only while holding ``lock``. In one loop with the
     planner, a slow planning cycle delayed targets by up to 0.22 s in SITL flights; here the
-    stream's gaps are bounded by the interpreter's thread switch interval (5 ms).
+    stream's gaps are bounded by the interpreter's thread switch interval (5 ms). While it runs,
+    the objects that existed at ``start`` are left out of the garbage collector's full passes
+    (``gc.freeze``): in a large process (a whole test session) one full pass held the
+    interpreter, and with it the stream, for about 0.1 s.
     """
 
     def __init__(self, runtime: BridgeRuntime, clock: Callable[[], float], hz: float = 200.0) -> None:
@@ -72,12 +76,15 @@ class BridgeLoop:
         self._thread = threading.Thread(target=self._run, name="bridge-loop", daemon=True)
 
     def start(self) -> None:
+        gc.collect()
+        gc.freeze()
         self._thread.start()
 
     def stop(self) -> None:
         self._stop.set()
         if self._thread.is_alive():
             self._thread.join(timeout=2.0)
+        gc.unfreeze()
 
     def _run(self) -> None:
         while not self._stop.is_set():
