@@ -1,0 +1,80 @@
+"""The simulated shadow camera's frames against independent geometry: the footprint rectangle, the
+super-ellipsoid sections, the predictor's grid, and the rates of its optional defects."""
+
+import numpy as np
+import pytest
+
+from glintguard_common.camera import PAPER_CAMERA
+from glintguard_common.river import River
+from glintguard_common.superellipsoid import SuperEllipsoid
+from glintguard_sim.scenario import Scenario, generate
+from glintguard_sim.shadow_camera import FREE, SHADOW, UNKNOWN, ShadowCamera, ShadowCameraConfig
+from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
+
+
+def _straight(obstacles=()) -> Scenario:
+    x = np.linspace(0.0, 600.0, 61)
+    river = River(np.column_stack((x, np.zeros_like(x))), np.full_like(x, 60.0))
+    return Scenario("sparse", 0, river, tuple(obstacles), np.array([0.0, 0.0, 100.0]), np.array([600.0, 0.0, 100.0]),
+                    15.0, 100.0, 100.0)
+
+
+def _cells(camera: ShadowCamera, frame: np.ndarray, value: int) -> np.ndarray:
+    iy, ix = np.nonzero(frame == value)
+    xs, ys = camera.grid.centres()
+    return np.column_stack((xs[ix], ys[iy]))
+
+
+def test_the_frame_is_the_footprint_on_the_predictors_grid():
+    scenario = _straight()
+    cam = ShadowCamera(scenario, ShadowCameraConfig(grid_cell_m=2.0))
+    predictor = build_predictor_core(PredictorNodeConfig(grid_cell_m=2.0), scenario.river)
+    assert cam.grid.same_grid(predictor.water)  # the predictor accepts the frames
+    frame = cam.frame(0.0, np.array([300.0, 0.0, 100.0]), 0.0)
+    seen = _cells(cam, frame, FREE)
+    # nadir at 100 m: 120 m across track (y) × 90 m along it (x), centred under the UAV
+    assert np.all(np.abs(seen[:, 0] - 300.0) <= 45.0) and np.all(np.abs(seen[:, 1]) <= 60.0)
+    assert len(seen) * 4.0 == pytest.approx(120.0 * 90.0, rel=0.03)
+    assert set(np.unique(frame)) == {UNKNOWN, FREE}  # no shadow in this river
+
+
+def test_shadow_cells_are_the_true_sections_inside_the_footprint():
+    o = SuperEllipsoid(center=[320.0, 10.0, 50.0], semi_axes=[12.0, 8.0, 60.0], exponents=[1.0, 1.0, 1.0],
+                       velocity=[2.0, 0.0, 0.0])
+    cam = ShadowCamera(_straight([o]), ShadowCameraConfig())
+    for t in (0.0, 5.0):  # the column drifts 2 m/s east
+        shadow = _cells(cam, cam.frame(t, np.array([300.0, 0.0, 100.0]), 0.0), SHADOW)
+        centre = np.array([320.0 + 2.0 * t, 10.0])
+        assert np.all(((shadow - centre) ** 2 / [144.0, 64.0]).sum(axis=1) <= 1.0)  # inside the ellipse
+        assert len(shadow) * 4.0 == pytest.approx(np.pi * 12.0 * 8.0, rel=0.1)  # and all of it
+    far = cam.frame(0.0, np.array([100.0, 0.0, 100.0]), 0.0)  # the shadow is out of view
+    assert not np.any(far == SHADOW) and far[cam.grid.shape[0] // 2, -1] == UNKNOWN
+
+
+def test_defects_come_at_their_configured_rates_and_are_seeded():
+    scenario = generate("dense", 3)
+    pose = np.array([*scenario.start[:2], 100.0])
+    cam = ShadowCamera(scenario, ShadowCameraConfig(flip_probability=0.1, drop_probability=0.3, seed=7))
+    clean = ShadowCamera(scenario, ShadowCameraConfig()).frame(0.0, pose, 0.0)
+    frames = [cam.frame(0.0, pose, 0.0) for _ in range(200)]
+    kept = [f for f in frames if f is not None]
+    assert len(kept) / len(frames) == pytest.approx(0.7, abs=0.08)  # binomial: 3.1 σ
+    seen = clean != UNKNOWN
+    flipped = np.mean([np.mean(f[seen] != clean[seen]) for f in kept])
+    assert flipped == pytest.approx(0.1, abs=0.01)
+    assert all(np.array_equal(f != UNKNOWN, seen) for f in kept)  # defects never leave the footprint
+    again = ShadowCamera(scenario, ShadowCameraConfig(flip_probability=0.1, drop_probability=0.3, seed=7))
+    assert all((a is None and b is None) or np.array_equal(a, b)
+               for a, b in zip(frames[:20], [again.frame(0.0, pose, 0.0) for _ in range(20)], strict=True))
+
+
+def test_bad_poses_and_settings_are_errors():
+    cam = ShadowCamera(_straight(), ShadowCameraConfig())
+    with pytest.raises(ValueError):
+        cam.frame(0.0, np.array([300.0, np.nan, 100.0]), 0.0)
+    with pytest.raises(ValueError):
+        cam.frame(0.0, np.array([300.0, 0.0, 0.0]), 0.0)  # on the water: no footprint
+    for bad in ({"flip_probability": 1.5}, {"camera": "nope"}, {"clock_start": "later"}, {"rate_hz": 0.0}):
+        with pytest.raises(ValueError):
+            ShadowCameraConfig(**bad)
+    assert PAPER_CAMERA.footprint_size_m(100.0) == pytest.approx((120.0, 90.0))
