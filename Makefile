@@ -67,7 +67,7 @@ test-ros: $(JSTAMP)
 
 # the dense mission through the ROS graph against the real ArduPilot SITL (opt-in: ~4 min of real time)
 test-ros-sitl: $(JSTAMP)
-	GLINTGUARD_ROS_SITL=$(or $(AUTOPILOT),ardupilot) ROS_TESTS=tests/ros/test_flight_sitl.py bash tools/ros-test -s
+	GLINTGUARD_ROS_SITL=$(or $(AUTOPILOT),ardupilot) ROS_TESTS=tests/ros/sitl_flight.py bash tools/ros-test -s
 
 bench: $(STAMP)
 	$(PY) -m pytest bench -p no:cacheprovider --benchmark-only --benchmark-columns=median,mean,stddev,rounds \

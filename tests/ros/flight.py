@@ -104,8 +104,9 @@ class Listened:
         return rows
 
 
-def listen(scenario: Scenario, timeout_s: float) -> Listened:
-    """Follow the flight until the UAV is within the goal radius (or ``timeout_s``)."""
+def listen(scenario: Scenario, timeout_s: float, until=None) -> Listened:
+    """Follow the flight until the UAV is within the goal radius, or ``until(heard)`` says so (or
+    ``timeout_s``)."""
     heard = Listened()
     rclpy.init()
     node = rclpy.create_node("glintguard_flight_listener")
@@ -135,7 +136,7 @@ def listen(scenario: Scenario, timeout_s: float) -> Listened:
                                                               m.active)), qos[topics.ALTITUDE])
     end = time.monotonic() + timeout_s
     try:
-        while time.monotonic() < end and math.isnan(heard.goal_wall):
+        while time.monotonic() < end and math.isnan(heard.goal_wall) and not (until and until(heard)):
             rclpy.spin_once(node, timeout_sec=0.1)
     finally:
         node.destroy_node()

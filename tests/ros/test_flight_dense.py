@@ -34,7 +34,7 @@ from .graph import ros2  # noqa: E402
 
 FLIGHT = Flight("dense", seed=3, port=14581)
 HEARD = {}
-REPLAY_RATE = 2.0  # ros2 bag play speed: the nodes run on its /clock
+REPLAY_RATE = 3.0  # ros2 bag play speed: the nodes run on its /clock
 # Why a replay through ros2 bag play is not exact: the replayed timers tick at other instants of the
 # same clock (another phase of the 100 ms period), and each node plans on from its own last setpoint
 # while the recorded vehicle stays within replan_distance_m (5 m) of it, re-anchoring to the

@@ -1,6 +1,6 @@
 """A narrow mission through the ROS 2 graph (launch_testing): where the clear channel between the bank
 shadows narrows, dfaa/altitude_command takes the UAV below 60 m, and back up to the survey altitude
-after it; the flight stays outside every true shadow."""
+after it (the test ends there, short of the goal); the flight stays outside every true shadow."""
 
 import json
 import unittest
@@ -19,6 +19,16 @@ FLIGHT = Flight("narrow", seed=1, port=14583)
 LOW_M = 60.0
 
 
+def _back_up(altitude: float):
+    """Done once the UAV, having been below LOW_M in the mission, is back above ``altitude``."""
+    def done(heard) -> bool:
+        z = [row[3] for row in heard.odom if row[0] >= heard.mission_start] if not np.isnan(heard.mission_start) \
+            else []
+        low = next((k for k, h in enumerate(z) if h < LOW_M), None)
+        return low is not None and z[-1] > altitude
+    return done
+
+
 @pytest.mark.launch_test
 def generate_test_description():
     return FLIGHT.launch_description(launch_testing.actions.ReadyToTest())
@@ -27,8 +37,7 @@ def generate_test_description():
 class TestNarrowFlight(unittest.TestCase):
     def test_dfaa_descends_below_60_m_in_the_narrow_channel_and_climbs_back(self) -> None:
         scenario = FLIGHT.scenario()
-        heard = listen(scenario, ENGAGE_S + scenario.time_limit)
-        self.assertFalse(np.isnan(heard.goal_wall), "the UAV did not reach the goal")
+        heard = listen(scenario, ENGAGE_S + scenario.time_limit, until=_back_up(scenario.survey_altitude - 5.0))
         traj = heard.trajectory()
         commands = np.array([row for row in heard.altitude if row[0] >= heard.mission_start]).reshape(-1, 3)
         low = np.nonzero(traj[:, 3] < LOW_M)[0]

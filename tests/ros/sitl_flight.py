@@ -1,8 +1,10 @@
 """The dense mission through the ROS 2 graph against a real autopilot: ArduPilot's Copter SITL (or PX4's
 SIH, GLINTGUARD_ROS_SITL=px4) from ../shared/sitl, booted here, the bridge node on its MAVLink port.
 
-Opt-in, for the time budget of make test (a SITL boots in ~40 s and flies in real time):
-``make test-ros-sitl``, i.e. GLINTGUARD_ROS_SITL=ardupilot|px4 ROS_TESTS=tests/ros/test_flight_sitl.py."""
+Opt-in, for the time budget of make test (a SITL boots in ~40 s and flies in real time): not named
+test_*.py, so only ``make test-ros-sitl`` collects it (GLINTGUARD_ROS_SITL=ardupilot|px4
+ROS_TESTS=tests/ros/sitl_flight.py). A module-level skip inside launch_testing's collection
+would abort the collection of the whole directory."""
 
 import json
 import os
@@ -13,9 +15,7 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced: make test-ros runs these")
 launch_testing = pytest.importorskip("launch_testing", reason="launch_testing comes with ROS 2")
-AUTOPILOT = os.environ.get("GLINTGUARD_ROS_SITL", "")
-if AUTOPILOT not in ("ardupilot", "px4"):
-    pytest.skip("the ROS flight against a real SITL is opt-in: make test-ros-sitl", allow_module_level=True)
+AUTOPILOT = os.environ.get("GLINTGUARD_ROS_SITL", "ardupilot")
 
 from glintguard_sim import metrics, sitl  # noqa: E402
 
