@@ -95,6 +95,10 @@ def run(make_node, rclpy, args=None) -> None:
         rclpy.spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
+    except RuntimeError:
+        if rclpy.ok():  # a real error while running
+            raise
+        # SIGINT shut the context down while the executor was taking a message (seen at a launch's end)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
