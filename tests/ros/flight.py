@@ -225,9 +225,9 @@ def bag_start(bag: Path) -> float:
 
 def step_mismatches(replayed: np.ndarray, recorded: np.ndarray, column: int, window_s: float) -> np.ndarray:
     """Replayed rows whose value differs from the recorded one in force at their stamp, except within
-    ``window_s`` of a recorded change (a step signal seen by timers of another phase)."""
+    ``window_s`` of a change in either series (a step signal seen by timers of another phase)."""
     inside = replayed[(replayed[:, 0] >= recorded[0, 0]) & (replayed[:, 0] <= recorded[-1, 0])]
     held = recorded[np.searchsorted(recorded[:, 0], inside[:, 0], side="right") - 1, column]
-    changes = recorded[1:, 0][np.diff(recorded[:, column]) != 0]
+    changes = np.concatenate([s[1:, 0][np.diff(s[:, column]) != 0] for s in (recorded, inside)])
     near = np.array([np.any(np.abs(changes - t) <= window_s) for t in inside[:, 0]], dtype=bool)
     return inside[(np.abs(inside[:, column] - held) > 1e-6) & ~near]

@@ -42,7 +42,11 @@ REPLAY_RATE = 3.0  # ros2 bag play speed: the nodes run on its /clock
 # the same recorded track, so they differ by less than 2 × 5 m; most of the time by far less.
 MEDIAN_TOL_M = 5.0 / 2
 MAX_TOL_M = 2 * 5.0
-STEP_WINDOW_S = 0.5  # a DFAA switch seen one obstacle update (0.2 s) + one tick (0.1 s) + play jitter apart
+# DFAA switches at a width threshold: a replayed tick a few centimetres from the live one can cross it
+# when the live one did not, and the release delay (2 s) then holds that difference; so commands may
+# differ within release_delay_s + one obstacle update, tick and play jitter (0.5 s) of a switch in
+# either series, and nowhere else
+STEP_WINDOW_S = 2.0 + 0.5
 
 
 @pytest.mark.launch_test
