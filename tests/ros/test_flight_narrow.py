@@ -20,12 +20,17 @@ LOW_M = 60.0
 
 
 def _back_up(altitude: float):
-    """Done once the UAV, having been below LOW_M in the mission, is back above ``altitude``."""
+    """Done once the UAV, having been below LOW_M in the mission, is back above ``altitude`` (reads
+    only the odometry that arrived since the last call)."""
+    seen = {"n": 0, "low": False}
+
     def done(heard) -> bool:
-        z = [row[3] for row in heard.odom if row[0] >= heard.mission_start] if not np.isnan(heard.mission_start) \
-            else []
-        low = next((k for k, h in enumerate(z) if h < LOW_M), None)
-        return low is not None and z[-1] > altitude
+        if np.isnan(heard.mission_start):
+            return False
+        rows = heard.odom[seen["n"]:]
+        seen["n"] = len(heard.odom)
+        seen["low"] |= any(r[3] < LOW_M for r in rows if r[0] >= heard.mission_start)
+        return seen["low"] and bool(rows) and rows[-1][3] > altitude
     return done
 
 

@@ -60,8 +60,7 @@ class ShadowCamera:
         self.scenario, self.config = scenario, config
         self.camera: Camera = CAMERAS[config.camera]
         self.grid: Raster = water_grid(scenario.river, config.grid_cell_m)
-        xs, ys = self.grid.centres()
-        self._xs, self._ys = xs, ys
+        self._xs, self._ys = self.grid.centres()
         self._truth = scenario.obstacle_arrays()
         self._rng = np.random.default_rng(config.seed)
 
