@@ -84,46 +84,81 @@ class Proxy:
 
 
 class GroundStation:
-    """A second MAVLink link (ArduPilot tcp 5762, PX4's GCS link on udp 14550): watch and take over."""
+    """A second MAVLink link acting as a ground station (ArduPilot tcp 5762, PX4's GCS link on udp 14550).
+
+    Like a real GCS it reads the link all the time, in its own thread, and sends a heartbeat every second
+    (PX4 adopts its first sender as the GCS). A reader that paused would let the kernel's socket buffer
+    fill (PX4 streams ~400 messages/s on this link) and drop the newest messages, so a later read would
+    report a mode that is seconds old. ``history`` holds (arrival time, mode, position) per message.
+    """
 
     def __init__(self, url: str, autopilot: str) -> None:
-        self.url, self._conn = url, None  # connected on first use: ArduPilot opens 5762 late in its boot
-        self.autopilot = autopilot
+        self.url, self.autopilot = url, autopilot
         self.mode, self.position, self.velocity = "UNKNOWN", None, np.zeros(3)
         self.history: list[tuple[float, str, np.ndarray | None]] = []
+        self.notes: list[tuple[float, str]] = []  # the vehicle's acks and status texts, as received
+        self._conn = None
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
 
-    @property
-    def conn(self):
-        if self._conn is None:
+    def _start(self) -> None:
+        """Connect on first use (ArduPilot opens 5762 late in its boot), then listen in the background."""
+        if self._thread is None:
             self._conn = open_link(self.url, 255, 190)  # MAV_COMP_ID_MISSIONPLANNER, as a GCS
-        return self._conn
+            self._thread = threading.Thread(target=self._listen, daemon=True)
+            self._thread.start()
+
+    def _listen(self) -> None:
+        next_heartbeat = 0.0
+        while not self._stop.is_set():
+            with self._lock:
+                now = time.monotonic()
+                if now >= next_heartbeat:
+                    self._conn.mav.heartbeat_send(6, 8, 0, 0, 4)  # MAV_TYPE_GCS
+                    next_heartbeat = now + 1.0
+                for msg in receive_all(self._conn):
+                    self._read(msg)
+            time.sleep(0.01)
+
+    def _read(self, msg) -> None:
+        if msg.get_srcSystem() != 1 or msg.get_srcComponent() != 1:
+            return
+        if msg.get_type() == "HEARTBEAT":
+            self.mode = decode_mode(self.autopilot, msg.custom_mode)
+        elif msg.get_type() in ("COMMAND_ACK", "STATUSTEXT"):
+            self.notes.append((time.monotonic(), str(msg)))
+        elif msg.get_type() == "LOCAL_POSITION_NED":
+            self.position = ned_to_enu(np.array([msg.x, msg.y, msg.z]))
+            self.velocity = ned_to_enu(np.array([msg.vx, msg.vy, msg.vz]))
+        self.history.append((time.monotonic(), self.mode, self.position))
 
     def poll(self, seconds: float = 0.0) -> None:
-        end = time.monotonic() + seconds
-        while True:
-            self.conn.mav.heartbeat_send(6, 8, 0, 0, 4)  # MAV_TYPE_GCS: PX4 adopts its first sender
-            for msg in receive_all(self.conn):
-                if msg.get_srcSystem() != 1 or msg.get_srcComponent() != 1:
-                    continue
-                if msg.get_type() == "HEARTBEAT":
-                    self.mode = decode_mode(self.autopilot, msg.custom_mode)
-                elif msg.get_type() == "LOCAL_POSITION_NED":
-                    self.position = ned_to_enu(np.array([msg.x, msg.y, msg.z]))
-                    self.velocity = ned_to_enu(np.array([msg.vx, msg.vy, msg.vz]))
-                self.history.append((time.monotonic(), self.mode, self.position))
-            if time.monotonic() >= end:
-                return
-            time.sleep(0.02)
+        """Let the link be read for ``seconds`` (it is read all the time once started)."""
+        self._start()
+        time.sleep(seconds)
+
+    def modes_since(self, t: float) -> set[str]:
+        """The modes of the heartbeats read after monotonic time ``t``."""
+        with self._lock:
+            return {mode for when, mode, _ in self.history if when > t}
+
+    def _send(self, send) -> None:
+        self._start()
+        with self._lock:
+            send(self._conn.mav)
 
     def request_position(self) -> None:
-        self.conn.mav.command_long_send(1, 1, 511, 0, 32, 1e6 / 10, 0, 0, 0, 0, 0)
+        self._send(lambda mav: mav.command_long_send(1, 1, 511, 0, 32, 1e6 / 10, 0, 0, 0, 0, 0))
 
     def set_mode(self, mode: str) -> None:
         req = mode_request(self.autopilot, mode)
-        self.conn.mav.command_long_send(1, 1, 176, 0, req.param1, req.param2, req.param3, 0, 0, 0, 0)
+        self._send(lambda mav: mav.command_long_send(1, 1, 176, 0, req.param1, req.param2, req.param3, 0, 0, 0, 0))
 
     def close(self) -> None:
-        if self._conn is not None:
+        if self._thread is not None:
+            self._stop.set()
+            self._thread.join(timeout=3.0)
             self._conn.close()
 
 

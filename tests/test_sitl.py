@@ -137,14 +137,13 @@ def test_link_cut_and_restored(vehicle):
     c = _engaged(v, url)
     try:
         c.fly(2.0, 3.0)
-        gcs.poll(1.0)  # drain what the ground station's link buffered before (the last test's modes)
         proxy.cut = True
         cut_at = time.monotonic()
         while time.monotonic() - cut_at < 4.0:
             c.feed(3.0)  # the planner goes on; nothing reaches the vehicle
             gcs.poll(0.1)
         assert not c.core.link_ok and c.core.hold_position is not None  # reported, and holding, not blind
-        modes_in_cut = {m for t, m, _p in gcs.history if t >= cut_at}
+        modes_in_cut = gcs.modes_since(cut_at)
         proxy.cut = False
         restored = c.clock()
         c.fly(3.0, 3.0)
@@ -170,10 +169,12 @@ def test_a_pilot_taking_over_is_never_fought(vehicle):
         gcs.set_mode(HOLD[v.autopilot])
         c.wait_for("released", 5.0, feed_speed=3.0)
         released = c.clock()
+        after_release = time.monotonic()
         c.fly(3.0, 3.0)  # the planner goes on asking
         assert len(c.targets_since(released + 0.1)) == 0
-        gcs.poll(1.0)
-        assert gcs.mode == HOLD[v.autopilot]  # still the pilot's mode: nothing switched it back
+        gcs.poll(1.5)
+        # still the pilot's mode: nothing switched it back
+        assert gcs.modes_since(after_release) == {HOLD[v.autopilot]}, c.lines
         assert any("pilot or failsafe" in line for line in c.lines)
     finally:
         c.close()
