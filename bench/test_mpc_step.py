@@ -1,7 +1,11 @@
-"""Speed of one IFDS+MPC cycle (target: median ≤ 2 ms at N = 20 with 8 obstacles in range).
+"""Speed of one IFDS+MPC cycle, compiled (numba) and the numpy reference, in the same run.
 
-Run with `make bench`. The scaling cases show the cost against N and K.
+Targets (compiled): median ≤ 1 ms at N = 20 with 8 obstacles in range and all 48 candidates, ≤ 0.3 ms
+with no obstacle in range. Run with `make bench`; the grid shows the scaling in N and in K.
 """
+
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -13,7 +17,7 @@ from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.reference import CenterlineField
 
 
-def setup(horizon: int, k: int):
+def setup(horizon: int, k: int, compiled: bool = True):
     x = np.arange(0.0, 801.0, 2.0)
     river = River(np.stack((x, 15 * np.sin(x / 80)), axis=1), np.full(len(x), 50.0))
     rng = np.random.default_rng(0)
@@ -21,14 +25,37 @@ def setup(horizon: int, k: int):
                           exponents=[1, 2, 2], yaw=rng.uniform(0, 3), velocity=[0, 0.5, 0], obstacle_id=i)
            for i in range(k)]
     arrays = ObstacleArrays.from_obstacles(obs).with_margin(6.0)
-    planner = IfdsMpcPlanner(CenterlineField(river), FlightEnvelope(), MPCConfig(horizon=horizon))
+    planner = IfdsMpcPlanner(CenterlineField(river), FlightEnvelope(), MPCConfig(horizon=horizon, compiled=compiled))
     state = UAVState(0.0, [100.0, 0.0, 100.0], [10.0, 0.0, 0.0])
     assert len(planner._in_range(state.position, arrays)) == k
     return planner, state, arrays
 
 
-@pytest.mark.parametrize("horizon,k", [(20, 8)] + [(n, 8) for n in (5, 10, 30)] + [(20, k) for k in (1, 4)])
-def test_mpc_step(benchmark, horizon, k):
-    planner, state, obs = setup(horizon, k)
+CASES = [(20, 8), (20, 0)] + [(n, 8) for n in (5, 10, 30)] + [(20, k) for k in (1, 4)]
+
+
+@pytest.mark.parametrize("backend", ["compiled", "numpy"])
+@pytest.mark.parametrize("horizon,k", CASES)
+def test_mpc_step(benchmark, horizon, k, backend):
+    planner, state, obs = setup(horizon, max(k, 1), backend == "compiled")
+    if k == 0:
+        obs = obs.subset(np.zeros(0, dtype=int))
+    benchmark.extra_info["candidates"] = planner.plan(state, obs).status.candidates  # also the warm-up
     result = benchmark(planner.plan, state, obs)
     assert np.all(np.isfinite(result.setpoint.velocity))
+
+
+def test_first_compiled_cycle(benchmark):
+    """What the first cycles of a fresh process cost (the kernel loaded from numba's on-disk cache, two
+    cycles run): ``warm_up`` in a new interpreter, its own timing in extra_info (the benchmark's time
+    includes the interpreter's start and the imports)."""
+    code = "from ifds_planner.compiled import warm_up; print(warm_up())"
+    seconds = []
+
+    def fresh() -> None:
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+        seconds.append(float(out.stdout.split()[-1]))
+
+    benchmark.pedantic(fresh, rounds=3, iterations=1)
+    benchmark.extra_info["warm_up_s"] = seconds
+    assert max(seconds) < 60.0

@@ -35,4 +35,5 @@ ifds_planner:
       fallback_speed_scale: 0.5
       hold_fallback_heading: false
       latch_gamma: 4.0
+      compiled: true
     core: {safety_margin_m: 6.0, state_timeout_s: 0.5, obstacle_timeout_s: 1.0, replan_distance_m: 5.0}

@@ -16,6 +16,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 _NEAR = np.arange(-1, 2)
+TIE_M2 = 1e-9  # squared distances [m²] closer than this are a tie: the first segment is taken
 
 
 @dataclass(frozen=True)
@@ -116,7 +117,10 @@ class River:
         along = np.clip(rel[..., 0] * t[..., 0] + rel[..., 1] * t[..., 1], 0.0, seg_len)
         ex = rel[..., 0] - along * t[..., 0]
         ey = rel[..., 1] - along * t[..., 1]
-        best = np.argmin(ex * ex + ey * ey, axis=1)
+        d2 = ex * ex + ey * ey
+        # the first segment within TIE_M2 of the nearest: beyond a bend's vertex both segments are nearest
+        # there, equal up to rounding, and rounding alone must not pick the tangent
+        best = np.argmax(d2 <= d2.min(axis=1, keepdims=True) + TIE_M2, axis=1)
         rows = np.arange(len(flat))
         seg = best if lo is None else lo[rows, best]
         tb = self._unit_tangents[seg]

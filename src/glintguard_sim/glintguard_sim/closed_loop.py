@@ -41,6 +41,7 @@ from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import FAMILIES, Scenario
 from glintguard_sim.vehicle import CalibratedVehicle, PointMassVehicle
 from ifds_planner.baselines import IFDSConfig, PIDConfig, PidPlanner, ifds_only_planner
+from ifds_planner.compiled import warm_up
 from ifds_planner.core import CoreConfig, PlannerCore
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.plan import Planner
@@ -176,6 +177,8 @@ def reference_field(scenario: Scenario, cfg: SimConfig) -> CenterlineField:
 
 
 def make_planner(algorithm: str, scenario: Scenario, cfg: SimConfig) -> Planner:
+    if algorithm == "ifds" or (algorithm == "ifds_mpc" and cfg.mpc.compiled):
+        warm_up()  # once per process: the kernel's load is not a step time
     field_ = reference_field(scenario, cfg)
     if algorithm == "pid":
         return PidPlanner(field_, cfg.envelope, cfg.pid)

@@ -35,6 +35,7 @@ import numpy as np
 
 from glintguard_common.state import FlightEnvelope, Setpoint, UAVState, heading_and_path_angle, wrap_angle
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
+from ifds_planner.compiled import CompiledCycle, Evaluation
 from ifds_planner.critics import (
     EnvelopeCritic,
     ObstacleCritic,
@@ -75,6 +76,7 @@ class MPCConfig:
     fallback_speed_scale: float = 0.5
     hold_fallback_heading: bool = False  # True: hold the fallback's first heading (see module doc)
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
+    compiled: bool = True  # the numba cycle (ifds_planner.kernel); False: the numpy reference below
 
     def __post_init__(self) -> None:
         if not 1 <= self.horizon <= 200:
@@ -89,6 +91,9 @@ class MPCConfig:
             raise ValueError("ρ, σ and their candidate grids must be positive and non-empty")
         if not 0 < self.fallback_speed_scale <= 1 or self.max_obstacles < 1 or self.enumerated_sides < 0:
             raise ValueError("invalid fallback_speed_scale, max_obstacles or enumerated_sides")
+
+
+TIE = 1e-9  # relative: costs (or clearances) this close are equal (IfdsMpcPlanner.choose)
 
 
 def obstacle_on_left(position: np.ndarray, heading: np.ndarray, centers: np.ndarray) -> np.ndarray:
@@ -128,6 +133,7 @@ class IfdsMpcPlanner:
         # (ρ, σ, speed scale) grid, ρ slowest; the same for every cycle
         self._grid = np.array(list(itertools.product([c.rho * r for r in c.rho_scales], c.sigma_values,
                                                      c.speed_scales)))
+        self._kernel = CompiledCycle(self) if c.compiled else None
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None
         self._fallback_dir: np.ndarray | None = None
@@ -224,22 +230,40 @@ class IfdsMpcPlanner:
             total = total + weight * critic.score(rollout)
         return total
 
+    def evaluate(self, state: UAVState, obs: ObstacleArrays, params: dict[str, np.ndarray],
+                 altitude: Altitude) -> Evaluation:
+        """Every candidate rolled out and scored: by the compiled kernel where it applies (a
+        CenterlineField, a river window the kernel searches whole), else by the numpy reference."""
+        if self._kernel is not None:
+            evaluation = self._kernel.evaluate(state, obs, params, altitude)
+            if evaluation is not None:
+                return evaluation
+        roll = self.rollout(state, obs, params, altitude)
+        low = roll.gammas.min(axis=(1, 2)) if len(obs) else np.zeros(len(params["speed"]))
+        return Evaluation(self.score(roll), low, roll.gamma_now, roll.positions, roll.velocities)
+
+    @staticmethod
+    def choose(evaluation: Evaluation) -> tuple[int, bool]:
+        """The cheapest feasible candidate, or without one the best-clearance candidate (max min Γ);
+        whether it is feasible. Values within TIE (relative) of the best are a tie, won by the first in
+        grid order: equal candidates (an obstacle's side that changes nothing) are not picked by rounding."""
+        cost = evaluation.cost
+        if np.any(np.isfinite(cost)):
+            low = float(np.min(cost))
+            return int(np.argmax(cost <= low + TIE * max(1.0, abs(low)))), True
+        high = float(np.max(evaluation.min_gamma))
+        return int(np.argmax(evaluation.min_gamma >= high - TIE * max(1.0, abs(high)))), False
+
     # -- one cycle ------------------------------------------------------------------
     def plan(self, state: UAVState, obstacles: ObstacleArrays,
              altitude: Altitude = None) -> PlanResult:
         t0 = time.perf_counter()
         obs = self._in_range(state.position, obstacles)
         params = self.candidates(state, obs)
-        roll = self.rollout(state, obs, params, altitude)
-        cost = self.score(roll)
-        feasible = bool(np.any(np.isfinite(cost)))
-        if feasible:
-            best = int(np.argmin(cost))
-            scale = 1.0
-        else:
-            clearance = roll.gammas.min(axis=(1, 2)) if len(obs) else np.zeros(len(cost))
-            best = int(np.argmax(clearance))
-            scale = self.config.fallback_speed_scale
+        roll = self.evaluate(state, obs, params, altitude)
+        cost = roll.cost
+        best, feasible = self.choose(roll)
+        scale = 1.0 if feasible else self.config.fallback_speed_scale
         if self.optimise:
             self._last = params["grid"][best]
         engaged = roll.gamma_now < self.config.latch_gamma
@@ -255,7 +279,7 @@ class IfdsMpcPlanner:
                 self._fallback_dir = vel / max(float(np.linalg.norm(vel)), 1e-9)
             vel = self._fallback_dir * (scale * env.cruise_speed)
         yaw = float(np.arctan2(vel[1], vel[0]))
-        turn = float(wrap_angle(yaw - roll.heading[best, 0])) / env.dt
+        turn = float(wrap_angle(yaw - np.arctan2(state.velocity[1], state.velocity[0]))) / env.dt
         setpoint = Setpoint(state.t + env.dt, state.position + vel * env.dt, vel, yaw,
                             yaw_rate=float(np.clip(turn, -env.max_turn_rate, env.max_turn_rate)))
         mode = "fallback" if not feasible else ("avoid" if len(obs) else "track")

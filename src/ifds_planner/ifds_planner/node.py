@@ -13,14 +13,17 @@ from rclpy.node import Node
 
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
+from ifds_planner.compiled import warm_up
 from ifds_planner.core import PlannerNodeConfig, build_planner_core
 
 DYNAMIC = ("mpc.",)  # tuning; everything else is flight-critical and read-only
 
 
 class PlannerNode(Node):
-    def __init__(self) -> None:
+    def __init__(self, warm_up_s: float | None = None) -> None:
         super().__init__("ifds_planner")
+        if warm_up_s is not None:
+            self.get_logger().info(f"compiled MPC cycle loaded and run in {warm_up_s:.2f} s, before the first cycle")
         self.config = node_params.declare(self, PlannerNodeConfig(), ParameterDescriptor, FloatingPointRange,
                                           IntegerRange, rclpy.Parameter.Type, DYNAMIC)
         self.core = build_planner_core(self.config)
@@ -76,4 +79,5 @@ class PlannerNode(Node):
 
 
 def main(args=None) -> None:
-    node_params.run(PlannerNode, rclpy, args)
+    warm_up_s = warm_up()  # numba's compile (or cache load) before the node exists: never in a cycle
+    node_params.run(lambda: PlannerNode(warm_up_s), rclpy, args)

@@ -1,0 +1,170 @@
+"""The planner's objects turned into the compiled kernel's arrays (ifds_planner.kernel), and back.
+
+``CompiledCycle.evaluate`` returns None where the kernel does not apply, a reference field other than
+``CenterlineField`` (the LGVF orbit): the planner then uses the numpy reference.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from glintguard_common.river import River
+from glintguard_common.state import AltitudeCommand, FlightEnvelope, UAVState
+from glintguard_common.superellipsoid import ObstacleArrays
+from ifds_planner import kernel
+from ifds_planner.reference import Altitude, CenterlineField
+
+
+class FieldParams(NamedTuple):
+    """CenterlineField (reference.py) with its altitude term; vertical_mode 0: hold z_ref, 1: DFAA."""
+
+    speed: float  # V0
+    approach_angle: float
+    lateral_scale: float
+    has_goal: bool
+    goal_x: float
+    goal_y: float
+    goal_s: float
+    goal_capture_m: float
+    vertical_mode: int
+    z_ref: float
+    k_z: float
+    max_climb: float
+    k_h: float
+    target_altitude: float
+    max_rate: float
+
+
+class EnvelopeParams(NamedTuple):
+    dt: float
+    cruise_speed: float
+    max_heading_step: float  # ω_max·ΔT
+    min_path_angle: float
+    max_path_angle: float
+    max_speed_step: float  # a_max·ΔT
+    min_altitude: float
+    max_altitude: float
+
+
+class CriticParams(NamedTuple):
+    """The horizon N, and the weights and constants of the five critics (critics.py), J = Σ weight · score."""
+
+    horizon: int
+    w_tracking: float
+    w_obstacle: float
+    w_smooth: float
+    w_terminal: float
+    gamma_safe: float
+    mu_heading: float
+    mu_path_angle: float
+    squared: bool
+    nominal_progress: float
+    w_progress: float
+    w_lateral: float
+    w_lookahead: float
+    w_switch: float
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Every candidate of one cycle, rolled out and scored."""
+
+    cost: np.ndarray  # (C,) J, ∞ where a hard constraint is broken
+    min_gamma: np.ndarray  # (C,) min Γ over the window and the obstacles (0 without obstacles)
+    gamma_now: np.ndarray  # (K,) Γ at the start point
+    positions: np.ndarray  # (C, N+1, 3)
+    velocities: np.ndarray  # (C, N+1, 3)
+
+
+def _floats(cls, **values):
+    """A kernel parameter tuple with every float field a float (a stable numba type: no recompiling)."""
+    return cls(**{k: (float(v) if cls.__annotations__[k] == "float" else v) for k, v in values.items()})
+
+
+def envelope_params(env: FlightEnvelope) -> EnvelopeParams:
+    return _floats(EnvelopeParams, dt=env.dt, cruise_speed=env.cruise_speed,
+                   max_heading_step=env.max_turn_rate * env.dt, min_path_angle=env.min_flight_path_angle,
+                   max_path_angle=env.max_flight_path_angle, max_speed_step=env.max_acceleration * env.dt,
+                   min_altitude=env.min_altitude, max_altitude=env.max_altitude)
+
+
+def field_params(field: CenterlineField, altitude: Altitude) -> FieldParams:
+    dfaa = isinstance(altitude, AltitudeCommand)
+    goal = field.goal if field.goal is not None else (0.0, 0.0)
+    return _floats(
+        FieldParams, speed=field.speed, approach_angle=field.approach_angle,
+        lateral_scale=field.lateral_scale, has_goal=field.goal is not None, goal_x=goal[0], goal_y=goal[1],
+        goal_s=field._goal_s if field.goal is not None else 0.0, goal_capture_m=field.goal_capture_m,
+        vertical_mode=int(dfaa), z_ref=field.altitude if altitude is None or dfaa else altitude, k_z=field.k_z,
+        max_climb=field.max_climb, k_h=altitude.k_h if dfaa else 0.0,
+        target_altitude=altitude.target_altitude if dfaa else 0.0, max_rate=altitude.max_rate if dfaa else 0.0)
+
+
+def river_arrays(river: River) -> tuple[np.ndarray, ...]:
+    tangents = river._unit_tangents
+    return (river.centerline, tangents, river._segment_lengths, river.arc_length, river.half_width,
+            np.arctan2(tangents[:, 1], tangents[:, 0]))
+
+
+def obstacle_arrays(obs: ObstacleArrays) -> tuple[np.ndarray, ...]:
+    return tuple(np.ascontiguousarray(a, dtype=float) for a in (
+        obs.center, obs.semi_axes, obs.expansion, obs.velocity, obs.growth, obs.exponents, obs.yaw))
+
+
+class CompiledCycle:
+    """IfdsMpcPlanner.rollout + score through ``kernel.rollout_score``."""
+
+    def __init__(self, planner) -> None:
+        self.planner = planner
+        cfg, env = planner.config, planner.envelope
+        self.envelope = envelope_params(env)
+        terminal = planner.critics[4][1]
+        self.critics = _floats(
+            CriticParams, horizon=cfg.horizon, w_tracking=cfg.w_tracking, w_obstacle=cfg.w_obstacle,
+            w_smooth=cfg.w_smooth, w_terminal=cfg.w_terminal, gamma_safe=cfg.gamma_safe,
+            mu_heading=cfg.mu_heading, mu_path_angle=cfg.mu_path_angle, squared=bool(cfg.squared_smoothness),
+            nominal_progress=terminal.nominal_progress, w_progress=cfg.w_progress, w_lateral=cfg.w_lateral,
+            w_lookahead=cfg.w_lookahead, w_switch=cfg.w_switch)
+        self.look_d = np.array(cfg.lookahead_m, dtype=float)
+        self.window_half_length = float(cfg.horizon * env.max_speed * env.dt + 30.0)  # as rollout's
+        field = planner.field
+        self.river = river_arrays(field.river) if isinstance(field, CenterlineField) else None
+
+    def evaluate(self, state: UAVState, obs: ObstacleArrays, params: dict[str, np.ndarray],
+                 altitude: Altitude) -> Evaluation | None:
+        if self.river is None:
+            return None
+        cost, low, gamma_now, positions, velocities = kernel.rollout_score(
+            state.position, state.velocity, np.ascontiguousarray(params["speed"], dtype=float),
+            np.ascontiguousarray(params["rho"], dtype=float), np.ascontiguousarray(params["sigma"], dtype=float),
+            np.ascontiguousarray(params["theta"], dtype=float), params["switches"].astype(float),
+            obstacle_arrays(obs), self.look_d, self.river, self.window_half_length,
+            field_params(self.planner.field, altitude), self.envelope, self.critics)
+        return Evaluation(cost, low if len(obs) else np.zeros(len(cost)), gamma_now, positions, velocities)
+
+
+_WARM: list[float] = []  # the first warm-up's seconds, once per process
+
+
+def warm_up() -> float:
+    """Compile (or load from numba's cache) the kernel and run two cycles, before a flight's first cycle;
+    the seconds it took, the first time in this process (later calls return that at once)."""
+    from glintguard_common.superellipsoid import SuperEllipsoid
+    from ifds_planner.mpc import IfdsMpcPlanner
+
+    if _WARM:
+        return _WARM[0]
+    t0 = time.perf_counter()
+    x = np.arange(0.0, 201.0, 10.0)
+    field = CenterlineField(River(np.stack((x, 0 * x), axis=1), np.full(len(x), 40.0)), goal=(200.0, 0.0))
+    planner = IfdsMpcPlanner(field, FlightEnvelope())
+    obs = ObstacleArrays.from_obstacles([SuperEllipsoid(center=[60.0, 5.0, 80.0], semi_axes=[8.0, 6.0, 55.0])])
+    state = UAVState(0.0, [40.0, 0.0, 100.0], [10.0, 0.0, 0.0])
+    planner.plan(state, obs)
+    planner.plan(state, obs, AltitudeCommand(0.0, 60.0, True))
+    _WARM.append(time.perf_counter() - t0)
+    return _WARM[0]
