@@ -5,11 +5,16 @@ acceleration a_t feed-forward), as a cascade with the limits both PX4 and ArduPi
 
     v_cmd = v_t + k_pos·(p_t − p)              |v_cmd,xy| ≤ v_max,xy, −v_descent ≤ v_cmd,z ≤ v_climb
     a_cmd = a_t + k_vel·(v_cmd − v)            |a_cmd,xy| ≤ a_max,xy, |a_cmd,z| ≤ a_max,z
-                                               (a_t dropped on an axis whose v_cmd saturates)
+                                               (a_t dropped on an axis whose v_cmd saturates;
+                                               |k_vel·(v_cmd − v)| ≤ √(2 j_max |v_cmd − v|))
     ȧ     = clip((a_cmd − a)/h, |·| ≤ j_max)    (jerk limit; h the integration step)
     v̇ = a,  ṗ = v
 
-and every target takes effect ``delay_s`` after it is sent (estimator, control and transport
+The square-root bound on the velocity feedback is the "sqrt controller" of ArduPilot's position control:
+the acceleration can ramp down at j_max before the velocity error closes, so a low jerk limit gives a slow
+response, not a limit cycle around the target velocity (it binds only for |v_cmd − v| > 2 j_max/k_vel²,
+over 40 m/s for both calibrated autopilots).
+Every target takes effect ``delay_s`` after it is sent (estimator, control and transport
 delays together): the whole response is shifted, so a target moving at v is followed ``delay_s``·v
 behind, which is what the bridge's ``target_lead_s`` makes up for. The parameters are fitted per
 autopilot against its SITL (``glintguard calibrate``, ``glintguard_sim.calibrate``; docs/bridge.md
@@ -98,7 +103,10 @@ class ModelVehicle:
                 ff[0] = ff[1] = 0.0
             if not -m.max_descent <= vc[2] <= m.max_climb:
                 vc[2], ff[2] = min(max(vc[2], -m.max_descent), m.max_climb), 0.0
-            ac = [ff[i] + m.k_vel * (vc[i] - v[i]) for i in range(3)]
+            ex, ey, ez = vc[0] - v[0], vc[1] - v[1], vc[2] - v[2]
+            fx, fy = _clip_norm(m.k_vel * ex, m.k_vel * ey, math.sqrt(2.0 * m.max_jerk * math.hypot(ex, ey)))
+            fz = math.copysign(min(m.k_vel * abs(ez), math.sqrt(2.0 * m.max_jerk * abs(ez))), ez)
+            ac = [ff[0] + fx, ff[1] + fy, ff[2] + fz]
             ac[0], ac[1] = _clip_norm(ac[0], ac[1], m.max_accel_xy)
             ac[2] = min(max(ac[2], -m.max_accel_z), m.max_accel_z)
             da = [ac[i] - a[i] for i in range(3)]

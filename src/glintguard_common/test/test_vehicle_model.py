@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from glintguard_common.state import FlightEnvelope
@@ -48,6 +48,8 @@ def test_nothing_moves_before_the_delay():
 
 @settings(max_examples=25, deadline=None)
 @given(st.floats(2.0, 15.0), st.floats(1.0, 6.0), st.floats(2.0, 40.0), st.floats(-3.0, 3.0))
+@example(8.0, 5.0, 2.0, 1.0)  # low jerk: the velocity loop limit-cycled before its sqrt-controller bound
+@example(5.0, 6.0, 2.0, 1.0)
 def test_speed_acceleration_jerk_and_climb_limits_hold(v_max, a_max, j_max, vz):
     model = ResponseModel(max_speed_xy=v_max, max_accel_xy=a_max, max_jerk=j_max, max_climb=2.0, max_descent=1.0)
     trace = _fly(model, (20.0, 5.0, vz), 10.0, accel=(3.0, 0.0, 0.0))
