@@ -171,13 +171,18 @@ def _steer(vx, vy, vz, psi0, dx, dy, dz, e):
     h0 = vx * vx + vy * vy
     speed0 = math.sqrt(h0 + vz * vz)
     hd = math.sqrt(dx * dx + dy * dy)
+    d = math.sqrt(hd * hd + dz * dz)
     dpsi = (math.atan2(dy, dx) - psi0 + np.pi) % (2.0 * np.pi) - np.pi
     step = e.max_heading_step if h0 > 0.25 else np.pi  # a vehicle (nearly) at rest can take any heading
     psi = psi0 + min(max(dpsi, -step), step)
-    th = min(max(math.atan2(dz, hd), e.min_path_angle), e.max_path_angle)
-    speed = min(max(math.sqrt(hd * hd + dz * dz), speed0 - e.max_speed_step), speed0 + e.max_speed_step)
-    ch = speed * math.cos(th)
-    return ch * math.cos(psi), ch * math.sin(psi), speed * math.sin(th), psi, th, ch
+    th_d = math.atan2(dz, hd)
+    th = min(max(th_d, e.min_path_angle), e.max_path_angle)
+    speed = min(max(d, speed0 - e.max_speed_step), speed0 + e.max_speed_step)
+    # unclipped angles keep the desired direction's cosines: no cos/sin to take
+    cos_th, sin_th = (hd / d, dz / d) if th == th_d and d > 0.0 else (math.cos(th), math.sin(th))
+    cos_psi, sin_psi = (dx / hd, dy / hd) if abs(dpsi) <= step and hd > 0.0 else (math.cos(psi), math.sin(psi))
+    ch = speed * cos_th
+    return ch * cos_psi, ch * sin_psi, speed * sin_th, psi, th, ch
 
 
 @njit(cache=True, nogil=True)

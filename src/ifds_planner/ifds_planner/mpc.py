@@ -134,6 +134,7 @@ class IfdsMpcPlanner:
         self._grid = np.array(list(itertools.product([c.rho * r for r in c.rho_scales], c.sigma_values,
                                                      c.speed_scales)))
         self._kernel = CompiledCycle(self) if c.compiled else None
+        self._grids: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None
         self._fallback_dir: np.ndarray | None = None
@@ -156,26 +157,32 @@ class IfdsMpcPlanner:
     def candidates(self, state: UAVState, obs: ObstacleArrays) -> dict[str, np.ndarray]:
         """Parameter arrays rho, sigma, theta (C, K), speed (C,), and switches (C,): how
         many of them differ from the base sides and the last cycle's (ρ, σ, speed)."""
-        c = self.config
         k = len(obs)
         base = natural_sides(state.position, self._heading_vector(state), obs.center)
         for j, oid in enumerate(obs.ids):
             base[j] = self._sides.get(int(oid), base[j])
-        if not self.optimise:
-            grid = np.array([[c.rho, c.sigma, 1.0]])
-            flips = np.zeros((1, 0))
-        else:
-            grid = self._grid if k else self._grid[: len(c.speed_scales)]  # ρ, σ moot without obstacles
-            flips = np.array(list(itertools.product((0.0, np.pi), repeat=min(c.enumerated_sides, k))))
-            flips = flips.reshape(len(flips), -1)
-        g = np.repeat(grid, len(flips), axis=0)  # (C, 3)
+        g, flips = self._grid_and_flips(k)
         theta = np.tile(base, (len(g), 1))
-        theta[:, : flips.shape[1]] = np.mod(theta[:, : flips.shape[1]] + np.tile(flips, (len(grid), 1)), 2 * np.pi)
+        theta[:, : flips.shape[1]] = np.mod(theta[:, : flips.shape[1]] + flips, 2 * np.pi)
         switches = np.sum(theta != base, axis=1)
         if self._last is not None:
             switches = switches + np.sum(g != self._last, axis=1)
         return {"rho": np.repeat(g[:, :1], k, axis=1), "sigma": np.repeat(g[:, 1:2], k, axis=1),
                 "theta": theta, "speed": g[:, 2], "switches": switches, "grid": g}
+
+    def _grid_and_flips(self, k: int) -> tuple[np.ndarray, np.ndarray]:
+        """(ρ, σ, speed scale) per candidate (C, 3), and the side flips (C, min(enumerated_sides, k)) added
+        to the base sides; the same for every cycle with k obstacles, so kept."""
+        if k not in self._grids:
+            c = self.config
+            if not self.optimise:
+                grid, flips = np.array([[c.rho, c.sigma, 1.0]]), np.zeros((1, 0))
+            else:
+                grid = self._grid if k else self._grid[: len(c.speed_scales)]  # ρ, σ moot without obstacles
+                flips = np.array(list(itertools.product((0.0, np.pi), repeat=min(c.enumerated_sides, k))))
+                flips = flips.reshape(len(flips), -1)
+            self._grids[k] = (np.repeat(grid, len(flips), axis=0), np.tile(flips, (len(grid), 1)))
+        return self._grids[k]
 
     def _heading_vector(self, state: UAVState) -> np.ndarray:
         v = state.velocity
@@ -265,7 +272,7 @@ class IfdsMpcPlanner:
         best, feasible = self.choose(roll)
         scale = 1.0 if feasible else self.config.fallback_speed_scale
         if self.optimise:
-            self._last = params["grid"][best]
+            self._last = params["grid"][best].copy()
         engaged = roll.gamma_now < self.config.latch_gamma
         for j, oid in enumerate(obs.ids):
             if engaged[j]:
