@@ -66,24 +66,38 @@ def run_seed(job: Job) -> SeedResult:
     return SeedResult(scenario, rows, trajectories, traces)
 
 
-def run_jobs(jobs: list[Job], workers: int = 1, progress: bool = True,
-             on_result=None) -> list[SeedResult]:
-    """Run jobs (in ``workers`` processes when > 1); results in job order."""
+def run_jobs(jobs: list[Job], workers: int = 1, progress: bool = True, on_result=None,
+             scheduler: str | None = None) -> list[SeedResult]:
+    """Run jobs in this process (``workers`` ≤ 1), in ``workers`` local processes, or, with a
+    ``scheduler`` address (tcp://HOST:8786), as tasks on that dask.distributed cluster; results in job
+    order. ``on_result`` sees each result as it arrives (job order, except on a cluster: as finished), so
+    what finished is saved even if the run is cut short. On a cluster a task whose worker is lost is
+    rerun on another (the scheduler's ``allowed-failures``)."""
     bar = tqdm(total=len(jobs), desc="flights", unit="seed", disable=not progress, leave=False)
-    results: list[SeedResult] = []
-    if workers <= 1:
-        for job in jobs:
-            results.append(run_seed(job))
-            on_result and on_result(results[-1])
-            bar.update()
+    results: list[SeedResult | None] = [None] * len(jobs)
+
+    def arrived(i: int, result: SeedResult) -> None:
+        results[i] = result
+        on_result and on_result(result)
+        bar.update()
+
+    if scheduler is not None:
+        from distributed import Client, as_completed  # only where a cluster is used
+
+        with Client(scheduler) as client:
+            futures = client.map(run_seed, jobs, pure=False)
+            index = {f.key: i for i, f in enumerate(futures)}
+            for future in as_completed(futures):
+                arrived(index[future.key], future.result())
+    elif workers <= 1:
+        for i, job in enumerate(jobs):
+            arrived(i, run_seed(job))
     else:
         with ProcessPoolExecutor(max_workers=workers) as pool:
-            for result in pool.map(run_seed, jobs, chunksize=1):
-                results.append(result)
-                on_result and on_result(result)
-                bar.update()
+            for i, result in enumerate(pool.map(run_seed, jobs, chunksize=1)):
+                arrived(i, result)
     bar.close()
-    return results
+    return [r for r in results if r is not None]
 
 
 def default_workers() -> int:

@@ -76,6 +76,9 @@ def _common(p: argparse.ArgumentParser, runs: int) -> None:
     p.add_argument("--runs", type=_positive_int, default=runs, help="number of seeds (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="first seed (default %(default)s)")
     p.add_argument("--workers", type=_positive_int, default=default_workers(), help="worker processes")
+    p.add_argument("--scheduler", default=None, metavar="tcp://HOST:8786",
+                   help="run the seeds as tasks on this dask.distributed scheduler's cluster (docs/campaigns.md); "
+                        "--workers is then unused")
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -235,12 +238,12 @@ def main(argv: list[str] | None = None) -> int:
         elif args.command == "campaign":
             seeds = list(range(args.seed, args.seed + args.runs))
             summary = experiments.campaign(args.scenario, seeds, args.algorithms, cfg, args.workers, args.out,
-                                           not args.quiet)
+                                           not args.quiet, args.scheduler)
         elif args.command == "horizon-sweep":
             seeds = list(range(args.seed, args.seed + args.runs))
             horizons = [int(h) for h in args.horizons.split(",")]
             table = experiments.horizon_sweep(horizons, args.scenario, seeds, cfg, args.workers, args.out,
-                                              not args.quiet)
+                                              not args.quiet, args.scheduler)
             for r in table:
                 print(f"N={r['horizon']:3d}  path cost {r['path_cost']:8.2f}  step {r['mean_step_ms']:.2f} ms "
                       f"(p95 {r['p95_step_ms']:.2f})  success {r['success_rate_pct']:.0f} %")
@@ -248,7 +251,8 @@ def main(argv: list[str] | None = None) -> int:
             return 0
         elif args.command == "dfaa-ablation":
             seeds = list(range(args.seed, args.seed + args.runs))
-            table = experiments.dfaa_ablation(args.scenario, seeds, cfg, args.workers, args.out, not args.quiet)
+            table = experiments.dfaa_ablation(args.scenario, seeds, cfg, args.workers, args.out, not args.quiet,
+                                              args.scheduler)
             for r in table:
                 print(f"dfaa={r['dfaa']!s:5}  success {100 * r['success_rate']:.0f} %  min altitude "
                       f"{r['min_altitude_m']:.1f} m  min GSD {r['min_gsd_cm']:.2f} cm  effective data "
@@ -259,7 +263,7 @@ def main(argv: list[str] | None = None) -> int:
             seeds = list(range(args.seed, args.seed + args.runs))
             sigmas = [float(s) for s in args.sigmas.split(",")]
             table = experiments.noise_sweep(sigmas, args.scenario, seeds, args.algorithms, cfg, args.workers,
-                                            args.out, not args.quiet)
+                                            args.out, not args.quiet, args.scheduler)
             for r in table:
                 print(f"σ={r['noise_sigma_m']:.1f} m  {r['algorithm']:9s} success {r['success_rate_pct']:.0f} %")
             print(f"wrote {args.out}/summary.csv and {args.out}/plots/noise_sweep.png")

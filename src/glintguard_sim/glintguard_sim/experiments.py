@@ -24,25 +24,24 @@ from glintguard_sim.narrow import narrow_section
 
 
 def campaign(families: list[str], seeds: list[int], algorithms: tuple[str, ...], cfg: SimConfig,
-             workers: int, out: Path, progress: bool = True) -> list[dict]:
+             workers: int, out: Path, progress: bool = True, scheduler: str | None = None) -> list[dict]:
     """runs.csv, summary.csv, summary.md, scenarios/, trajectories/ and plots/ in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     mixed = len(families) > 1
     jobs = [Job(f, s, algorithms, cfg) for f in families for s in seeds]
+    results = run_jobs(jobs, workers, progress, on_result=lambda result: save_seed(out, result, mixed),
+                       scheduler=scheduler)
     first: dict[str, object] = {}
-
-    def keep(result) -> None:
-        save_seed(out, result, mixed)
+    for result in results:  # job order: the plots show each family's first seed
         first.setdefault(result.scenario.family, result)
-
-    results = run_jobs(jobs, workers, progress, on_result=keep)
     rows = sorted((r for res in results for r in res.rows), key=lambda r: (r["scenario"], r["seed"], r["algorithm"]))
     summary = summarise(rows)
     write_csv(out / "runs.csv", rows, RUN_COLUMNS)
     write_csv(out / "summary.csv", summary, SUMMARY_COLUMNS)
     (out / "summary.md").write_text(summary_markdown(summary))
     (out / "config.json").write_text(json.dumps({"families": families, "seeds": seeds, "algorithms": algorithms,
-                                                 "workers": workers, "config": repr(cfg)}, indent=1))
+                                                 "workers": workers, "scheduler": scheduler, "config": repr(cfg)},
+                                                indent=1))
     plot_dir = out / "plots"
     plot_dir.mkdir(exist_ok=True)
     for fam, res in first.items():
@@ -55,12 +54,13 @@ def campaign(families: list[str], seeds: list[int], algorithms: tuple[str, ...],
 
 
 def horizon_sweep(horizons: list[int], family: str, seeds: list[int], cfg: SimConfig, workers: int,
-                  out: Path, progress: bool = True) -> list[dict]:
+                  out: Path, progress: bool = True, scheduler: str | None = None) -> list[dict]:
     """IFDS+MPC at each N: total path cost and step time (paper Fig. 12)."""
     rows, table = [], []
     for n in horizons:
         cfg_n = replace(cfg, mpc=replace(cfg.mpc, horizon=n))
-        res = run_jobs([Job(family, s, ("ifds_mpc",), cfg_n) for s in seeds], workers, progress)
+        res = run_jobs([Job(family, s, ("ifds_mpc",), cfg_n) for s in seeds], workers, progress,
+                       scheduler=scheduler)
         runs = [dict(r, horizon=n) for x in res for r in x.rows]
         rows += runs
         (s,) = summarise(runs)
@@ -74,12 +74,13 @@ def horizon_sweep(horizons: list[int], family: str, seeds: list[int], cfg: SimCo
 
 
 def noise_sweep(sigmas: list[float], family: str, seeds: list[int], algorithms: tuple[str, ...],
-                cfg: SimConfig, workers: int, out: Path, progress: bool = True) -> list[dict]:
+                cfg: SimConfig, workers: int, out: Path, progress: bool = True,
+                scheduler: str | None = None) -> list[dict]:
     """Every algorithm at each perception-noise σ on the obstacle centres (paper §4.4)."""
     rows, table = [], []
     for sigma in sigmas:
         res = run_jobs([Job(family, s, algorithms, replace(cfg, noise_sigma_m=sigma)) for s in seeds],
-                       workers, progress)
+                       workers, progress, scheduler=scheduler)
         runs = [dict(r, noise_sigma_m=sigma) for x in res for r in x.rows]
         rows += runs
         table += [dict(s, noise_sigma_m=sigma) for s in summarise(runs)]
@@ -111,7 +112,7 @@ def _narrow_passage(trajectory: np.ndarray, scenario) -> dict:
 
 
 def dfaa_ablation(family: str, seeds: list[int], cfg: SimConfig, workers: int, out: Path,
-                  progress: bool = True) -> list[dict]:
+                  progress: bool = True, scheduler: str | None = None) -> list[dict]:
     """IFDS+MPC with and without DFAA on the same seeds (paper §4.3, Fig. 13): summary.csv,
     runs.csv, traces/<dfaa|fixed>_<seed>.csv and plots/dfaa_seed<first>.png."""
     modes = {True: replace(cfg, dfaa=True), False: replace(cfg, dfaa=False)}
@@ -119,7 +120,8 @@ def dfaa_ablation(family: str, seeds: list[int], cfg: SimConfig, workers: int, o
     first: dict[bool, object] = {}
     (out / "traces").mkdir(parents=True, exist_ok=True)
     for mode, cfg_m in modes.items():
-        results = run_jobs([Job(family, s, ("ifds_mpc",), cfg_m) for s in seeds], workers, progress)
+        results = run_jobs([Job(family, s, ("ifds_mpc",), cfg_m) for s in seeds], workers, progress,
+                           scheduler=scheduler)
         runs[mode] = []
         for res in results:
             (row,) = res.rows
