@@ -74,14 +74,15 @@ bench: $(STAMP)
 		-o testpaths=bench
 
 campaign: $(STAMP)
-	time $(VENV)/bin/glintguard campaign --scenario dense,sparse --runs 50 --seed 0 --workers 2 --out out/campaign
+	time $(VENV)/bin/glintguard campaign --scenario dense,sparse --runs 50 --seed 0 --workers 2 --out out/campaign \
+		$(if $(SCHEDULER),--scheduler $(SCHEDULER))
 
 # dense missions against the real ArduPilot and PX4 SITLs of ../shared/sitl (real time: ~56 min, 2.8 min a flight)
 sitl-campaign: $(STAMP)
 	time $(VENV)/bin/glintguard sitl-campaign --runs 10 --seed 10 --out out/sitl-campaign
 
 tune: $(STAMP)
-	$(PY) bench/tune_baselines.py
+	$(PY) bench/tune_baselines.py $(if $(SCHEDULER),--scheduler $(SCHEDULER))
 
 clean:
 	rm -rf $(VENV) $(JAZZY) $(TYPED) out .pytest_cache .benchmarks ros2_ws/build ros2_ws/install ros2_ws/log

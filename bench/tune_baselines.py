@@ -7,12 +7,14 @@ ties broken by the lower mean smoothness S; a PID must track the centerline
 the winner. Stages: `pid` (coarse grid), `pid-fine` (around the coarse
 winner, which sat on the grid's edge), `ifds`. `make tune` runs all three
 (about 25 minutes on 2 cores); `python bench/tune_baselines.py pid-fine` one.
+`--scheduler tcp://HOST:8786` (`make tune SCHEDULER=...`) runs the flights on a dask.distributed
+cluster (docs/campaigns.md).
 """
 
 from __future__ import annotations
 
+import argparse
 import itertools
-import sys
 from dataclasses import replace
 
 import numpy as np
@@ -25,11 +27,12 @@ from ifds_planner.mpc import MPCConfig
 SEEDS = range(1000, 1020)
 FAMILIES = ("dense", "sparse")
 MAX_LATERAL_TAU_S = 20.0
+SCHEDULER: list[str | None] = [None]  # set from --scheduler in main()
 
 
 def evaluate(algorithm: str, cfg: SimConfig) -> tuple[float, float]:
     jobs = [Job(f, s, (algorithm,), cfg) for f in FAMILIES for s in SEEDS]
-    rows = [r for res in run_jobs(jobs, default_workers(), progress=False) for r in res.rows]
+    rows = [r for res in run_jobs(jobs, default_workers(), progress=False, scheduler=SCHEDULER[0]) for r in res.rows]
     return float(np.mean([r["success"] for r in rows])), float(np.mean([r["smoothness"] for r in rows]))
 
 
@@ -53,8 +56,14 @@ def search(algorithm: str, settings: list[SimConfig], describe, eligible=lambda 
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("stages", nargs="*", default=["pid", "pid-fine", "ifds", "mpc"],
+                        choices=["pid", "pid-fine", "ifds", "mpc"])
+    parser.add_argument("--scheduler", default=None, help="dask.distributed scheduler address (tcp://HOST:8786)")
+    args = parser.parse_args()
+    SCHEDULER[0] = args.scheduler
     base = SimConfig()
-    which = sys.argv[1:] or ["pid", "pid-fine", "ifds", "mpc"]
+    which = args.stages
     if "pid-fine" in which:
         grid = itertools.product((0.0025, 0.005, 0.01), (0.0, 0.001), (10.0, 15.0, 20.0, 25.0, 30.0, 35.0))
         settings = [replace(base, pid=PIDConfig(kp=kp, ki=ki, kd=0.0, warning_range_m=wr)) for kp, ki, wr in grid]

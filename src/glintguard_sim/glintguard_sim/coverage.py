@@ -43,13 +43,23 @@ class WaterRaster:
 
 
 def shadow_mask(xy: np.ndarray, times: np.ndarray, obs: ObstacleArrays) -> np.ndarray:
-    """(T, n) True where the cell centre lies in a true shadow at that step's time."""
+    """(T, n) True where the cell centre lies in a true shadow at that step's time.
+
+    Each obstacle is evaluated only at the steps where its section can reach the footprint: a point
+    inside it has |x'| ≤ a and |y'| ≤ b, so it lies within √(a² + b²) of the centre; the other steps
+    are outside for certain, and the result is the same as evaluating every cell at every step."""
     out = np.zeros(xy.shape[:2], dtype=bool)
     if len(obs) == 0:
         return out
     centers, axes = obs.at(times)  # (T, K, 3)
-    for k in range(len(obs)):  # one obstacle at a time bounds the memory to (T, n)
-        out |= section_value(xy, centers[:, None, k], axes[:, None, k], obs.exponents[k], obs.yaw[k]) <= 1.0
+    mid = xy.mean(axis=1)  # (T, 2) footprint centre
+    reach = np.max(np.linalg.norm(xy - mid[:, None], axis=-1), axis=1)  # (T,) its radius
+    near = (np.linalg.norm(centers[..., :2] - mid[:, None], axis=-1)
+            <= reach[:, None] + np.hypot(axes[..., 0], axes[..., 1]) + 1e-6)  # (T, K)
+    for k in np.flatnonzero(near.any(axis=0)):  # one obstacle at a time bounds the memory
+        steps = np.flatnonzero(near[:, k])
+        out[steps] |= section_value(xy[steps], centers[steps, None, k], axes[steps, None, k], obs.exponents[k],
+                                    obs.yaw[k]) <= 1.0
     return out
 
 
