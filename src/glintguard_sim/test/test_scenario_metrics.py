@@ -96,3 +96,23 @@ def test_min_distance_and_collision():
     inside = np.array([[5.0, 5.0, 0.0]])
     assert metrics.min_obstacle_distance(inside, t[1:], obs) == 0.0
     assert metrics.true_gammas(inside, t[1:], obs)[0, 0] <= 1.0
+
+
+@pytest.mark.parametrize("family, seed", [("dense", 3), ("sparse", 1)])
+def test_the_culled_shadow_mask_equals_every_cell_at_every_step(family, seed):
+    """coverage.shadow_mask skips the steps where an obstacle cannot reach the footprint; evaluating
+    every obstacle at every cell and step (the definition) must give the same mask."""
+    from glintguard_common.camera import CAMERAS
+    from glintguard_common.superellipsoid import section_value
+    from glintguard_sim.closed_loop import run_episode
+    from glintguard_sim.coverage import shadow_mask
+
+    episode = run_episode(generate(family, seed), "pid")
+    cells, _ = CAMERAS[episode.config.camera].footprint_grid(episode.positions, episode.yaws)
+    obs = episode.scenario.obstacle_arrays()
+    centers, axes = obs.at(episode.times)
+    full = np.zeros(cells.shape[:2], dtype=bool)
+    for k in range(len(obs)):
+        full |= section_value(cells, centers[:, None, k], axes[:, None, k], obs.exponents[k], obs.yaw[k]) <= 1.0
+    assert full.any()  # the flight's footprint met shadows
+    np.testing.assert_array_equal(shadow_mask(cells, episode.times, obs), full)
