@@ -5,8 +5,10 @@ Each cycle, for the K obstacles in range, C candidate IFDS parameter sets
 through the modulated field and a vehicle model with the envelope's limits,
 against the obstacles' predicted motion. The critics score each rollout;
 infeasible ones cost ∞; the first step of the cheapest becomes the setpoint.
-All candidates × obstacles are evaluated at once in numpy: the only Python
-loop is over the N horizon steps.
+By default the rollout and the critics run compiled (``ifds_planner.kernel``,
+numba); ``rollout`` and ``score`` below are the numpy reference it is tested
+against (within 1e-9), every candidate × obstacle at once, the only Python
+loop over the N horizon steps.
 
 Candidates: the grid ρ ∈ ρ₀·rho_scales × σ ∈ sigma_values × speed_scales ×
 both passing sides (θ ∈ {0, π}) of the ``enumerated_sides`` nearest
