@@ -17,6 +17,7 @@ from scipy.spatial import cKDTree
 
 _NEAR = np.arange(-1, 2)
 TIE_M2 = 1e-9  # squared distances [m²] closer than this are a tie: the first segment is taken
+WHOLE_SEARCH_VERTICES = 128  # project searches every segment of a polyline this short (windows)
 
 
 @dataclass(frozen=True)
@@ -104,7 +105,7 @@ class River:
         if near is not None:  # a point moves less than a segment: the hinted one and its neighbours
             lo = np.clip(np.reshape(near, (-1, 1)) + _NEAR, 0, m - 2)
             a, t, seg_len = self.centerline[lo], self._unit_tangents[lo], self._segment_lengths[lo]
-        elif m <= 128:  # short polylines (windows): every segment at once
+        elif m <= WHOLE_SEARCH_VERTICES:  # short polylines (windows): every segment at once
             a = self.centerline[None, :-1]  # (1, S, 2)
             t = self._unit_tangents[None]
             seg_len = self._segment_lengths[None]

@@ -24,13 +24,12 @@ import math
 import numpy as np
 from numba import njit
 
-from glintguard_common.river import TIE_M2
+from glintguard_common.river import TIE_M2, WHOLE_SEARCH_VERTICES
 from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M
 
 EPS = 1e-9
 SQRT_EPS = math.sqrt(EPS)
 TINY = 1e-150  # |q/s| floor of superellipsoid.gamma_and_grad
-WHOLE_SEARCH_VERTICES = 128  # River.project searches every segment of a polyline this short
 
 
 # -- geometry: superellipsoid Γ (superellipsoid.gamma_and_grad), the obstacles' motion (ObstacleArrays.at),
