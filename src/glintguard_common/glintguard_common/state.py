@@ -134,8 +134,17 @@ def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
     return np.pi - np.mod(np.pi - np.asarray(angle), 2.0 * np.pi)
 
 
+def arctan2(y: np.ndarray | float, x: np.ndarray | float) -> np.ndarray:
+    """``np.arctan2`` of contiguous copies of its arguments. numpy 1.26 with AVX-512 computes
+    arctan2 of strided views (a column of an (N, 3) array) by a path that now and then differs
+    in the last bit from run to run in one process; contiguous arguments always take the same
+    (SIMD) path, and numpy 2.x gives the same bits for both. Flight metrics must be reproducible
+    to the bit (a campaign on a cluster equals a local one), so every vector arctan2 goes here."""
+    return np.arctan2(np.ascontiguousarray(y, dtype=float), np.ascontiguousarray(x, dtype=float))
+
+
 def heading_and_path_angle(velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Heading ψ and flight-path angle θ of (..., 3) velocities."""
     v = np.asarray(velocity, dtype=float)
     horiz = np.hypot(v[..., 0], v[..., 1])
-    return np.arctan2(v[..., 1], v[..., 0]), np.arctan2(v[..., 2], horiz)
+    return arctan2(v[..., 1], v[..., 0]), arctan2(v[..., 2], horiz)

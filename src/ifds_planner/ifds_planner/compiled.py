@@ -13,7 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from glintguard_common.river import River
-from glintguard_common.state import AltitudeCommand, FlightEnvelope, UAVState
+from glintguard_common.state import AltitudeCommand, FlightEnvelope, UAVState, arctan2
 from glintguard_common.superellipsoid import ObstacleArrays
 from ifds_planner import kernel
 from ifds_planner.reference import Altitude, CenterlineField
@@ -107,7 +107,7 @@ def field_params(field: CenterlineField, altitude: Altitude) -> FieldParams:
 def river_arrays(river: River) -> tuple[np.ndarray, ...]:
     tangents = river._unit_tangents
     return (river.centerline, tangents, river._segment_lengths, river.arc_length, river.half_width,
-            np.arctan2(tangents[:, 1], tangents[:, 0]))
+            arctan2(tangents[:, 1], tangents[:, 0]))
 
 
 def obstacle_arrays(obs: ObstacleArrays) -> tuple[np.ndarray, ...]:

@@ -7,7 +7,7 @@ from typing import Protocol
 
 import numpy as np
 
-from glintguard_common.state import Setpoint, UAVState
+from glintguard_common.state import Setpoint, UAVState, arctan2
 from glintguard_common.superellipsoid import ObstacleArrays
 from ifds_planner.reference import Altitude
 
@@ -52,12 +52,12 @@ def steer_velocity(velocity: np.ndarray, desired: np.ndarray, max_heading_step: 
     h0 = vx * vx + vy * vy
     speed0 = np.sqrt(h0 + vz * vz)
     hd = np.sqrt(dx * dx + dy * dy)
-    psi0 = np.arctan2(vy, vx)
-    dpsi = np.mod(np.arctan2(dy, dx) - psi0 + np.pi, 2.0 * np.pi) - np.pi
+    psi0 = arctan2(vy, vx)
+    dpsi = np.mod(arctan2(dy, dx) - psi0 + np.pi, 2.0 * np.pi) - np.pi
     # a vehicle (nearly) at rest can take any heading
     step = np.where(h0 > 0.25, max_heading_step, np.pi)
     psi = psi0 + np.clip(dpsi, -step, step)
-    th = np.clip(np.arctan2(dz, hd), min_path_angle, max_path_angle)
+    th = np.clip(arctan2(dz, hd), min_path_angle, max_path_angle)
     speed = np.clip(np.sqrt(hd * hd + dz * dz), speed0 - max_speed_step, speed0 + max_speed_step)
     out = np.empty(np.broadcast_shapes(velocity.shape, desired.shape))
     ch = speed * np.cos(th)

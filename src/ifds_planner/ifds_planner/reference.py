@@ -23,7 +23,7 @@ from functools import cached_property
 import numpy as np
 
 from glintguard_common.river import Projection, River
-from glintguard_common.state import AltitudeCommand
+from glintguard_common.state import AltitudeCommand, arctan2
 
 Altitude = AltitudeCommand | float | None
 
@@ -62,7 +62,7 @@ class CenterlineField:
         the survey altitude; ``projection`` of the points on the river, if the caller has it."""
         p = np.asarray(points, dtype=float)
         proj = projection or self.river.project(p)
-        course = np.arctan2(proj.tangent[..., 1], proj.tangent[..., 0]) \
+        course = arctan2(proj.tangent[..., 1], proj.tangent[..., 0]) \
             - self.approach_angle * (2.0 / np.pi) * np.arctan(proj.lateral / self.lateral_scale)
         horiz = self.toward_goal(p, proj, np.stack((np.cos(course), np.sin(course)), axis=-1))
         return _with_vertical(horiz, p[..., 2], altitude, self.altitude, self.speed, self.k_z, self.max_climb)
