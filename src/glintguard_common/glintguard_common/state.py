@@ -135,12 +135,12 @@ def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
 
 
 def arctan2(y: np.ndarray | float, x: np.ndarray | float) -> np.ndarray:
-    """``np.arctan2`` of contiguous copies of its arguments. numpy 1.26 with AVX-512 computes
+    """``np.arctan2`` of contiguous copies of its arguments (0-d stays 0-d). numpy 1.26 with AVX-512 computes
     arctan2 of strided views (a column of an (N, 3) array) by a path that now and then differs
     in the last bit from run to run in one process; contiguous arguments always take the same
     (SIMD) path, and numpy 2.x gives the same bits for both. Flight metrics must be reproducible
     to the bit (a campaign on a cluster equals a local one), so every vector arctan2 goes here."""
-    return np.arctan2(np.ascontiguousarray(y, dtype=float), np.ascontiguousarray(x, dtype=float))
+    return np.arctan2(np.array(y, dtype=float, order="C"), np.array(x, dtype=float, order="C"))
 
 
 def heading_and_path_angle(velocity: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -24,6 +24,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 from scipy.interpolate import CubicSpline
@@ -133,8 +134,30 @@ SPECS = {
 }
 
 
-def _sample_obstacle(rng: np.random.Generator, river: River, spec: FamilySpec, oid: int,
-                     s_range: tuple[float, float], cruise: float) -> tuple[SuperEllipsoid, float]:
+class _Draw(NamedTuple):
+    """One sampled obstacle, not yet accepted: its parameters at t = 0 and its t_ref."""
+
+    center: np.ndarray  # (3,)
+    semi_axes: np.ndarray  # (3,) clamped at 1 m
+    exponents: tuple[float, float]
+    yaw: float
+    velocity: np.ndarray  # (3,)
+    growth: np.ndarray  # (3,)
+    t_ref: float  # when a UAV at cruise speed reaches it
+
+    def obstacle(self, oid: int) -> SuperEllipsoid:
+        return SuperEllipsoid(center=self.center, semi_axes=self.semi_axes, exponents=[*self.exponents, 2.0],
+                              yaw=self.yaw, velocity=self.velocity, growth=self.growth, obstacle_id=oid)
+
+    @property
+    def radius_factor(self) -> float:
+        """The farthest point of |x/a|^{2p} + |y/b|^{2p} = 1 is at most max(a, b)·2^{1/2 − 1/(2p)}
+        from the centre (p the larger horizontal exponent)."""
+        return 2.0 ** (0.5 - 0.5 / max(self.exponents))
+
+
+def _sample_obstacle(rng: np.random.Generator, river: River, spec: FamilySpec,
+                     s_range: tuple[float, float], cruise: float) -> _Draw:
     s = rng.uniform(*s_range)
     proj_pt = river.point_at(s)
     i = min(int(np.searchsorted(river.arc_length, s)), len(river.centerline) - 2)
@@ -151,36 +174,51 @@ def _sample_obstacle(rng: np.random.Generator, river: River, spec: FamilySpec, o
     t_ref = s / cruise
     axes0 = np.array([a, b, 55.0]) - np.append(growth, 0.0) * t_ref
     center0 = np.append(ref_xy, 80.0) - vel * t_ref
-    obs = SuperEllipsoid(center=center0, semi_axes=np.maximum(axes0, 1.0), exponents=[p, q, 2.0],
-                         yaw=float(rng.uniform(0, np.pi)), velocity=vel, growth=np.append(growth, 0.0),
-                         obstacle_id=oid)
-    return obs, t_ref
+    return _Draw(center0, np.maximum(axes0, 1.0), (float(p), float(q)), float(rng.uniform(0, np.pi)), vel,
+                 np.append(growth, 0.0), t_ref)
 
 
-def _radius(o: SuperEllipsoid, t: np.ndarray) -> np.ndarray:
-    """Radius of a vertical cylinder around the obstacle at times t: the farthest point of
-    |x/a|^{2p} + |y/b|^{2p} = 1 is at most max(a, b)·2^{1/2 − 1/(2p)} from the centre."""
-    p = max(o.exponents[0], o.exponents[1])
-    axes = np.maximum(o.semi_axes[:2] + o.growth[:2] * np.asarray(t)[..., None], MIN_SEMI_AXIS_M)
-    return axes.max(axis=-1) * 2.0 ** (0.5 - 0.5 / p)
+def _radius(semi_axes: np.ndarray, growth: np.ndarray, factor: np.ndarray | float, t: np.ndarray) -> np.ndarray:
+    """Radius of a vertical cylinder around an obstacle at times t (horizontal axes (…, 2))."""
+    axes = np.maximum(semi_axes + growth * t[..., None], MIN_SEMI_AXIS_M)
+    return axes.max(axis=-1) * factor
 
 
-def _compatible(o: SuperEllipsoid, t_ref: float, placed: list[tuple[SuperEllipsoid, float]],
-                start: np.ndarray, goal: np.ndarray, goal_time: float, gap: float) -> bool:
-    """Clear of the start and goal zones, and a ``gap`` from every obstacle the UAV meets
-    within 15 s of it, over the times around both encounters."""
-    for pt, t in ((start, 0.0), (goal, goal_time)):
-        if np.linalg.norm(o.center[:2] + o.velocity[:2] * t - pt[:2]) < _radius(o, np.array(t)) + 40.0:
-            return False
-    for other, t_other in placed:
-        if abs(t_ref - t_other) >= 15.0:
-            continue
-        t = np.maximum(np.linspace(min(t_ref, t_other) - 6.0, max(t_ref, t_other) + 6.0, 7), 0.0)
-        d = np.linalg.norm((o.center[:2] - other.center[:2]) + (o.velocity[:2] - other.velocity[:2]) * t[:, None],
-                           axis=1)
-        if np.any(d < _radius(o, t) + _radius(other, t) + gap):
-            return False
-    return True
+class _Placed:
+    """The draws accepted so far, with their horizontal parameters stacked (P, ·) so that a new
+    draw is tested against all of them at once."""
+
+    def __init__(self) -> None:
+        self.draws: list[_Draw] = []
+        self._rows: list[tuple] = []
+
+    def add(self, d: _Draw) -> None:
+        self.draws.append(d)
+        self._rows.append((d.center[:2], d.velocity[:2], d.semi_axes[:2], d.growth[:2], d.radius_factor, d.t_ref))
+        self.center, self.velocity, self.semi_axes, self.growth, self.factor, self.t_ref = (
+            np.array(col) for col in zip(*self._rows))
+
+    def compatible(self, d: _Draw, start: np.ndarray, goal: np.ndarray, goal_time: float, gap: float) -> bool:
+        """Clear of the start and goal zones, and a ``gap`` from every placed obstacle the UAV
+        meets within 15 s of it, at 7 times spanning both encounters ± 6 s."""
+        factor = d.radius_factor
+        for pt, t in ((start, 0.0), (goal, goal_time)):
+            if np.linalg.norm(d.center[:2] + d.velocity[:2] * t - pt[:2]) < \
+                    _radius(d.semi_axes[:2], d.growth[:2], factor, np.array(t)) + 40.0:
+                return False
+        if not self.draws:
+            return True
+        near = np.abs(d.t_ref - self.t_ref) < 15.0
+        if not near.any():
+            return True
+        t_other = self.t_ref[near]
+        t = np.maximum(np.linspace(np.minimum(d.t_ref, t_other) - 6.0, np.maximum(d.t_ref, t_other) + 6.0, 7,
+                                   axis=-1), 0.0)  # (P, 7)
+        dist = np.linalg.norm((d.center[:2] - self.center[near])[:, None]
+                              + (d.velocity[:2] - self.velocity[near])[:, None] * t[..., None], axis=-1)
+        clear = _radius(d.semi_axes[:2], d.growth[:2], factor, t) \
+            + _radius(self.semi_axes[near][:, None], self.growth[near][:, None], self.factor[near][:, None], t) + gap
+        return not np.any(dist < clear)
 
 
 def generate(family: str, seed: int, cruise_speed: float = 10.0, altitude: float = 100.0) -> Scenario:
@@ -202,13 +240,13 @@ def generate(family: str, seed: int, cruise_speed: float = 10.0, altitude: float
     else:
         spec = SPECS[family]
         target = int(rng.integers(spec.count[0], spec.count[1] + 1))
-        placed: list[tuple[SuperEllipsoid, float]] = []
+        placed = _Placed()
         goal_time = (river.length - 40.0) / cruise_speed
         for _ in range(4000):
-            if len(placed) == target:
+            if len(placed.draws) == target:
                 break
-            obs, t_ref = _sample_obstacle(rng, river, spec, len(placed), (70.0, river.length - 70.0), cruise_speed)
-            if _compatible(obs, t_ref, placed, start, goal, goal_time, spec.gap_m):
-                placed.append((obs, t_ref))
-        obstacles = tuple(o for o, _ in placed)
+            draw = _sample_obstacle(rng, river, spec, (70.0, river.length - 70.0), cruise_speed)
+            if placed.compatible(draw, start, goal, goal_time, spec.gap_m):
+                placed.add(draw)
+        obstacles = tuple(d.obstacle(i) for i, d in enumerate(placed.draws))
     return Scenario(family, seed, river, tuple(obstacles), start, goal, 15.0, time_limit, altitude, world)
