@@ -12,6 +12,7 @@ from rclpy import qos
 from rclpy.node import Node
 
 from dfaa_altitude.core import DfaaNodeConfig, build_dfaa_core
+from dfaa_altitude.kernel import warm_up
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 
@@ -64,4 +65,5 @@ class DfaaNode(Node):
 
 
 def main(args=None) -> None:
+    warm_up()  # numba's compile (or cache load) before the node exists: never in a tick
     node_params.run(DfaaNode, rclpy, args)

@@ -10,8 +10,9 @@ of clear samples; W_eff is the narrowest station width over the look-ahead, so
 a narrow channel ahead is seen before the UAV enters it and until it has left.
 
 No obstacles → W_eff is the narrowest river width ahead. W_eff is undefined
-(NaN) when the UAV is not over the river. Everything is vectorised over
-stations × samples × obstacles.
+(NaN) when the UAV is not over the river. The sample test runs compiled
+(``dfaa_altitude.kernel``); ``_blocked`` below is its numpy reference,
+vectorised over stations × samples × obstacles.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import numpy as np
 
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import ObstacleArrays, section_value
+from dfaa_altitude.kernel import clear_cross_sections
 
 InvalidMask = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (S, M, 2) points, (S,) times → (S, M) bool
 
@@ -33,6 +35,7 @@ class WidthConfig:
     station_spacing_m: float = 10.0
     sample_spacing_m: float = 2.0  # W_eff resolution; 1 m doubles the cost (make bench)
     cruise_speed: float = 10.0  # V0: the time at which each station is reached
+    compiled: bool = True  # the numba sample test (dfaa_altitude.kernel); False: the numpy reference
 
     def __post_init__(self) -> None:
         vals = (self.lookahead_m, self.station_spacing_m, self.sample_spacing_m, self.cruise_speed)
@@ -79,18 +82,9 @@ def _blocked(obstacles: ObstacleArrays, stations: np.ndarray, tangent: np.ndarra
     return blocked
 
 
-def effective_width(river: River, obstacles: ObstacleArrays, position: np.ndarray,
-                    config: WidthConfig | None = None, invalid: InvalidMask | None = None) -> WidthResult:
-    """W_eff for a UAV at ``position`` (obstacles described at the current time)."""
-    cfg = config or WidthConfig()
-    pos = np.asarray(position, dtype=float)
-    if pos.shape[-1] < 2 or not np.all(np.isfinite(pos)):
-        raise ValueError(f"position must be finite (x, y[, z]), got {position!r}")
-    proj = river.project(pos[:2])
-    s0 = float(proj.s)
-    if abs(float(proj.lateral)) > float(proj.half_width) or s0 >= river.length:
-        return WidthResult(float("nan"), np.zeros(0), np.zeros(0))
-    stations = np.arange(s0, min(s0 + cfg.lookahead_m, river.length) + 1e-9, cfg.station_spacing_m)
+def _cross_sections(river: River, obstacles: ObstacleArrays, stations: np.ndarray, s0: float,
+                    cfg: WidthConfig) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The numpy reference of ``kernel.cross_sections``: samples (S, M, 2), clear (S, M), times (S,)."""
     centre = river.point_at(stations)  # (S, 2)
     half = river.half_width_at(stations)
     seg = np.clip(np.searchsorted(river.arc_length, stations, side="right") - 1, 0, len(river.centerline) - 2)
@@ -103,6 +97,26 @@ def effective_width(river: River, obstacles: ObstacleArrays, position: np.ndarra
     clear = np.abs(offsets)[None] <= half[:, None]
     times = (stations - s0) / cfg.cruise_speed
     clear &= ~_blocked(obstacles, centre, tangent, half, points, times)
+    return points, clear, times
+
+
+def effective_width(river: River, obstacles: ObstacleArrays, position: np.ndarray,
+                    config: WidthConfig | None = None, invalid: InvalidMask | None = None) -> WidthResult:
+    """W_eff for a UAV at ``position`` (obstacles described at the current time)."""
+    cfg = config or WidthConfig()
+    pos = np.asarray(position, dtype=float)
+    if pos.shape[-1] < 2 or not np.all(np.isfinite(pos)):
+        raise ValueError(f"position must be finite (x, y[, z]), got {position!r}")
+    proj = river.project(pos[:2])
+    s0 = float(proj.s)
+    if abs(float(proj.lateral)) > float(proj.half_width) or s0 >= river.length:
+        return WidthResult(float("nan"), np.zeros(0), np.zeros(0))
+    stations = np.arange(s0, min(s0 + cfg.lookahead_m, river.length) + 1e-9, cfg.station_spacing_m)
+    if cfg.compiled:
+        points, clear, times = clear_cross_sections(river, obstacles, stations, s0, cfg.sample_spacing_m,
+                                                    cfg.cruise_speed)
+    else:
+        points, clear, times = _cross_sections(river, obstacles, stations, s0, cfg)
     if invalid is not None:
         clear &= ~np.asarray(invalid(points, times), dtype=bool)
     widths = widest_run(clear) * cfg.sample_spacing_m

@@ -10,6 +10,7 @@ dfaa_altitude:
     core:
       guidance: {threshold_m: 30.0, hysteresis_m: 6.0, release_delay_s: 2.0, fill: 1.0, survey_altitude_m: 100.0,
         min_altitude_m: 40.0, max_altitude_m: 120.0, k_h: 0.0002, max_rate_mps: 3.0}
-      width: {lookahead_m: 200.0, station_spacing_m: 10.0, sample_spacing_m: 2.0, cruise_speed: 10.0}
+      width: {lookahead_m: 200.0, station_spacing_m: 10.0, sample_spacing_m: 2.0, cruise_speed: 10.0,
+        compiled: true}
       obstacle_timeout_s: 1.0
       state_timeout_s: 0.5

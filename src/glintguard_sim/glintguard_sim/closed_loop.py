@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from dfaa_altitude.core import DfaaCore, DfaaCoreConfig
+from dfaa_altitude.kernel import warm_up as dfaa_warm_up
 from glintguard_common.camera import CAMERAS
 from glintguard_common.params import from_params, load_node_params
 from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
@@ -218,6 +219,8 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     fallback = 0
     reached = False
     commands = np.full((steps, 3), np.nan)
+    if cfg.dfaa and algorithm == "ifds_mpc" and cfg.dfaa_config.width.compiled:
+        dfaa_warm_up()  # once per process
     dfaa = DfaaCore(scenario.river, CAMERAS[cfg.camera], cfg.dfaa_config) \
         if cfg.dfaa and algorithm == "ifds_mpc" else None
     s = vehicle.state
