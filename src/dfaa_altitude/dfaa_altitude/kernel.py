@@ -1,66 +1,53 @@
-"""DFAA's cross-sections and clear-sample test compiled with numba (``width.effective_width``).
+"""DFAA's cross-sections compiled with numba (``width.effective_width``).
 
-The same arithmetic as the numpy reference (``width.effective_width``'s cross-sections, ``width._blocked``
-with ``superellipsoid.section_value``, ``ObstacleArrays.at``) as scalar loops over stations × obstacles ×
-samples, so that no temporary array is made; only the (station, obstacle) pairs whose bounding circle
-meets the cross-section are sampled. Compiled on first use and cached on disk (``cache=True``);
-``warm_up`` loads it before a flight. The two agree bit for bit on every recorded flight
-(``test_width.py``), up to the last bit of exp/log, which numpy and LLVM compute differently.
+The same arithmetic as the numpy reference (``width._cross_sections`` and ``width._blocked``) as scalar
+loops, so that no temporary array is made; only the (station, obstacle) pairs whose bounding circle meets
+the cross-section are sampled (by ``glintguard_common.section_kernel``). Compiled on first use and
+cached on disk (``cache=True``); ``warm_up`` loads it before a flight. The two give the same widths
+(``test_width.py``); they could differ only for a sample within the last bit of exp/log (numpy's and
+LLVM's) of a section's boundary.
 """
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
 from numba import njit
 
 from glintguard_common.river import River
+from glintguard_common.section_kernel import paint_sections
 from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M, ObstacleArrays
 
-TINY = 1e-150  # |q/s| floor of superellipsoid.section_value
 _WARM: list[float] = []
 
 
 @njit(cache=True, nogil=True)
-def sample_clear(points, clear, times, stations, tangent, half, center0, semi0, expansion, exponents, yaw,
-                 velocity, growth):
-    """Clear ``clear`` (S, M) in place where a sample of ``points`` (S, M, 2) lies in an obstacle's
-    section at the station's time ``times`` (S,); ``stations`` (S, 2) the centerline points,
-    ``tangent`` (S, 2) unit, ``half`` (S,) half-widths; the obstacles as ObstacleArrays' arrays."""
-    for si in range(points.shape[0]):
+def _candidates(times, stations, tangent, half, center0, semi0, expansion, exponents, velocity, growth):
+    """(S, K) True where obstacle k's bounding circle meets station s's cross-section (a segment of
+    half-length ``half`` across ``tangent``) when the UAV reaches it (``width._blocked``)."""
+    out = np.zeros((len(times), center0.shape[0]), dtype=np.bool_)
+    for si in range(len(times)):
         t = times[si]
         for k in range(center0.shape[0]):
-            cx = center0[k, 0] + velocity[k, 0] * t
-            cy = center0[k, 1] + velocity[k, 1] * t
             ax = max(semi0[k, 0] + growth[k, 0] * t, MIN_SEMI_AXIS_M) * expansion[k, 0]
             ay = max(semi0[k, 1] + growth[k, 1] * t, MIN_SEMI_AXIS_M) * expansion[k, 1]
             # |x/a|^{2p} + |y/b|^{2p} = 1 reaches at most max(a, b)·2^{1/2 − 1/(2p)} from the centre
             radius = max(ax, ay) * 2.0 ** (0.5 - 0.5 / max(exponents[k, 0], exponents[k, 1]))
-            dx, dy = cx - stations[si, 0], cy - stations[si, 1]
+            dx = center0[k, 0] + velocity[k, 0] * t - stations[si, 0]
+            dy = center0[k, 1] + velocity[k, 1] * t - stations[si, 1]
             along = abs(dx * tangent[si, 0] + dy * tangent[si, 1])
             across = abs(dx * tangent[si, 1] - dy * tangent[si, 0])
-            if not (along < radius and across < half[si] + radius):
-                continue
-            c, s = math.cos(yaw[k]), math.sin(yaw[k])
-            two_p, two_q = 2.0 * exponents[k, 0], 2.0 * exponents[k, 1]
-            for m in range(points.shape[1]):
-                if not clear[si, m]:
-                    continue
-                ex, ey = points[si, m, 0] - cx, points[si, m, 1] - cy
-                u = max(abs((c * ex + s * ey) / ax), TINY)
-                w = max(abs((c * ey - s * ex) / ay), TINY)
-                if math.exp(two_p * math.log(u)) + math.exp(two_q * math.log(w)) <= 1.0:
-                    clear[si, m] = False
+            out[si, k] = along < radius and across < half[si] + radius
+    return out
 
 
 @njit(cache=True, nogil=True)
 def cross_sections(stations, s0, arc, centerline, half_width, sample_spacing, cruise_speed, center0, semi0,
-                   expansion, exponents, yaw, velocity, growth):
+                   expansion, exponents, velocity, growth):
     """The cross-sections at arc lengths ``stations`` (S,) of ``width.effective_width``: their samples
-    (S, M, 2), which are clear (S, M: over water and outside every obstacle's section) and the times
-    (S,) the UAV at s0 reaches them at cruise speed."""
+    (S, M, 2), which lie over water (S, M), the times (S,) the UAV at s0 reaches them at cruise speed,
+    and which obstacles may block each (S, K)."""
     n_st, m = len(stations), len(arc)
     centre = np.empty((n_st, 2))
     tangent = np.empty((n_st, 2))
@@ -84,18 +71,20 @@ def cross_sections(stations, s0, arc, centerline, half_width, sample_spacing, cr
             points[i, j, 1] = centre[i, 1] + offsets[j] * tangent[i, 0]
             clear[i, j] = abs(offsets[j]) <= half[i]
     times = (stations - s0) / cruise_speed
-    sample_clear(points, clear, times, centre, tangent, half, center0, semi0, expansion, exponents, yaw,
-                 velocity, growth)
-    return points, clear, times
+    return points, clear, times, _candidates(times, centre, tangent, half, center0, semi0, expansion, exponents,
+                                             velocity, growth)
 
 
 def clear_cross_sections(river: River, obstacles: ObstacleArrays, stations: np.ndarray, s0: float,
                          sample_spacing: float, cruise_speed: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``cross_sections`` for a river and obstacles: (points, clear, times)."""
+    """The cross-sections' samples (S, M, 2), which are clear (over water, outside every obstacle's
+    section: S, M) and their times (S,)."""
     o = obstacles
-    return cross_sections(stations, s0, river.arc_length, river.centerline, river.half_width, sample_spacing,
-                          cruise_speed, o.center, o.semi_axes, o.expansion, o.exponents, o.yaw, o.velocity,
-                          o.growth)
+    points, clear, times, candidate = cross_sections(stations, s0, river.arc_length, river.centerline,
+                                                     river.half_width, sample_spacing, cruise_speed, o.center,
+                                                     o.semi_axes, o.expansion, o.exponents, o.velocity, o.growth)
+    paint_sections(points, clear, False, times, candidate, obstacles)
+    return points, clear, times
 
 
 def warm_up() -> float:

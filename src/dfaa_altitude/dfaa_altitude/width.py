@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dfaa_altitude.kernel import clear_cross_sections
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import ObstacleArrays, section_value
-from dfaa_altitude.kernel import clear_cross_sections
 
 InvalidMask = Callable[[np.ndarray, np.ndarray], np.ndarray]  # (S, M, 2) points, (S,) times → (S, M) bool
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from glintguard_common.camera import Camera
 from glintguard_common.river import River
+from glintguard_common.section_kernel import paint_sections, row_discs
 from glintguard_common.superellipsoid import ObstacleArrays, section_value
 from glintguard_sim.physical import PhysicalWorld
 
@@ -42,20 +43,24 @@ class WaterRaster:
         return ok & self.mask[np.clip(ij[..., 1], 0, ny - 1), np.clip(ij[..., 0], 0, nx - 1)]
 
 
-def shadow_mask(xy: np.ndarray, times: np.ndarray, obs: ObstacleArrays) -> np.ndarray:
+def shadow_mask(xy: np.ndarray, times: np.ndarray, obs: ObstacleArrays, compiled: bool = True) -> np.ndarray:
     """(T, n) True where the cell centre lies in a true shadow at that step's time.
 
     Each obstacle is evaluated only at the steps where its section can reach the footprint: a point
     inside it has |x'| ≤ a and |y'| ≤ b, so it lies within √(a² + b²) of the centre; the other steps
-    are outside for certain, and the result is the same as evaluating every cell at every step."""
+    are outside for certain, and the result is the same as evaluating every cell at every step.
+    ``compiled``: the cells tested by ``glintguard_common.section_kernel``, else by numpy (the reference)."""
     out = np.zeros(xy.shape[:2], dtype=bool)
     if len(obs) == 0:
         return out
+    xy, times = np.ascontiguousarray(xy, dtype=float), np.ascontiguousarray(times, dtype=float)
     centers, axes = obs.at(times)  # (T, K, 3)
-    mid = xy.mean(axis=1)  # (T, 2) footprint centre
-    reach = np.max(np.linalg.norm(xy - mid[:, None], axis=-1), axis=1)  # (T,) its radius
+    mid, reach = row_discs(xy)  # (T, 2) footprint centre, (T,) its radius
     near = (np.linalg.norm(centers[..., :2] - mid[:, None], axis=-1)
             <= reach[:, None] + np.hypot(axes[..., 0], axes[..., 1]) + 1e-6)  # (T, K)
+    if compiled:
+        paint_sections(xy, out, True, times, near, obs)
+        return out
     for k in np.flatnonzero(near.any(axis=0)):  # one obstacle at a time bounds the memory
         steps = np.flatnonzero(near[:, k])
         out[steps] |= section_value(xy[steps], centers[steps, None, k], axes[steps, None, k], obs.exponents[k],

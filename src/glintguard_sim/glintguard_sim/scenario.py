@@ -196,7 +196,7 @@ class _Placed:
         self.draws.append(d)
         self._rows.append((d.center[:2], d.velocity[:2], d.semi_axes[:2], d.growth[:2], d.radius_factor, d.t_ref))
         self.center, self.velocity, self.semi_axes, self.growth, self.factor, self.t_ref = (
-            np.array(col) for col in zip(*self._rows))
+            np.array(col) for col in zip(*self._rows, strict=True))
 
     def compatible(self, d: _Draw, start: np.ndarray, goal: np.ndarray, goal_time: float, gap: float) -> bool:
         """Clear of the start and goal zones, and a ``gap`` from every placed obstacle the UAV

@@ -100,8 +100,8 @@ def test_min_distance_and_collision():
 
 @pytest.mark.parametrize("family, seed", [("dense", 3), ("sparse", 1)])
 def test_the_culled_shadow_mask_equals_every_cell_at_every_step(family, seed):
-    """coverage.shadow_mask skips the steps where an obstacle cannot reach the footprint; evaluating
-    every obstacle at every cell and step (the definition) must give the same mask."""
+    """coverage.shadow_mask skips the steps where an obstacle cannot reach the footprint, compiled or
+    with numpy; evaluating every obstacle at every cell and step (the definition) must give the same mask."""
     from glintguard_common.camera import CAMERAS
     from glintguard_common.superellipsoid import section_value
     from glintguard_sim.closed_loop import run_episode
@@ -115,4 +115,5 @@ def test_the_culled_shadow_mask_equals_every_cell_at_every_step(family, seed):
     for k in range(len(obs)):
         full |= section_value(cells, centers[:, None, k], axes[:, None, k], obs.exponents[k], obs.yaw[k]) <= 1.0
     assert full.any()  # the flight's footprint met shadows
-    np.testing.assert_array_equal(shadow_mask(cells, episode.times, obs), full)
+    for compiled in (True, False):
+        np.testing.assert_array_equal(shadow_mask(cells, episode.times, obs, compiled), full)
