@@ -70,3 +70,31 @@ def test_undefined_off_the_river_and_bad_positions():
         effective_width(STRAIGHT, empty, np.array([np.nan, 0.0, 100.0]))
     with pytest.raises(ValueError):
         WidthConfig(sample_spacing_m=0.0)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_compiled_width_equals_the_numpy_reference(seed):
+    """dfaa_altitude.kernel against width._cross_sections/_blocked: the same stations and widths on random
+    problems (curved rivers, rotated, moving and growing obstacles with exponents 1–2, some expanded,
+    UAV anywhere along and across the river, on and off it), so compiling changes no altitude command."""
+    rng = np.random.default_rng(seed)
+    x = np.arange(0.0, 601.0, 3.0)
+    river = River(np.stack((x, 40.0 * np.sin(x / rng.uniform(60.0, 150.0))), axis=1),
+                  rng.uniform(25.0, 60.0) + 10.0 * np.cos(x / 90.0))
+    obs = ObstacleArrays.from_obstacles([SuperEllipsoid(
+        center=[rng.uniform(0, 600), rng.uniform(-60, 60), 80.0], semi_axes=[*rng.uniform(3.0, 25.0, 2), 55.0],
+        exponents=[*rng.choice([1.0, 1.5, 2.0], 2), 2.0], yaw=rng.uniform(0, np.pi),
+        velocity=[*rng.normal(0, 1.0, 2), 0.0], growth=[*rng.uniform(-0.1, 0.1, 2), 0.0], obstacle_id=k)
+        for k in range(int(rng.integers(0, 14)))])
+    if len(obs) and seed % 2:
+        obs = obs.with_margin(6.0)
+    reference = WidthConfig(compiled=False)
+    blocked = 0
+    for s in rng.uniform(0.0, river.length + 10.0, 40):
+        position = np.append(river.point_at(s) + rng.normal(0.0, 30.0, 2), 100.0)
+        fast, ref = effective_width(river, obs, position), effective_width(river, obs, position, reference)
+        np.testing.assert_array_equal(fast.stations_s, ref.stations_s)
+        np.testing.assert_array_equal(fast.widths, ref.widths)
+        assert np.isnan(fast.w_eff) == np.isnan(ref.w_eff)
+        blocked += int(np.sum(ref.widths < 2.0 * river.half_width_at(ref.stations_s) - 4.0))
+    assert blocked or len(obs) == 0  # the shadows narrowed some stations

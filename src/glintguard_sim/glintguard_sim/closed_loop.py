@@ -68,6 +68,7 @@ class SimConfig:
     dfaa_config: DfaaCoreConfig = field(default_factory=DfaaCoreConfig)
     frame_interval_s: float = 1.0  # camera trigger period for the effective-data rate
     vehicle: str = "ardupilot"  # "ardupilot" / "px4": the calibrated SITL response; "point_mass": ideal
+    compiled_coverage: bool = True  # the coverage's shadow mask by numba (False: numpy, the reference)
 
     def __post_init__(self) -> None:
         if self.vehicle not in VEHICLES:
@@ -78,6 +79,13 @@ class SimConfig:
             raise ValueError("safety_margin_m and noise_sigma_m must be >= 0")
         if self.camera not in CAMERAS:
             raise ValueError(f"unknown camera {self.camera!r}; choose from {sorted(CAMERAS)}")
+
+    def reference(self) -> SimConfig:
+        """The same configuration with every compiled kernel replaced by its numpy reference (the
+        planner's cycle, DFAA's width, the coverage's shadow mask): the same flights, only slower."""
+        width = replace(self.dfaa_config.width, compiled=False)
+        return replace(self, mpc=replace(self.mpc, compiled=False), compiled_coverage=False,
+                       dfaa_config=replace(self.dfaa_config, width=width))
 
 
 @dataclass
@@ -103,7 +111,7 @@ class Episode:
         """Effective coverage area [m²] and valid ratio of the footprint per step."""
         water = water or WaterRaster.from_river(self.scenario.river)
         return coverage(self.positions, self.yaws, self.times, CAMERAS[self.config.camera], water,
-                        self.scenario.obstacle_arrays(), self.scenario.world)
+                        self.scenario.obstacle_arrays(), self.scenario.world, self.config.compiled_coverage)
 
     def altitude_trace(self, valid_ratio: np.ndarray) -> np.ndarray:
         """t, z, target H, active, W_eff, swath [m], GSD [cm], valid ratio per step (Fig. 13)."""

@@ -69,16 +69,16 @@ def shadow_mask(xy: np.ndarray, times: np.ndarray, obs: ObstacleArrays, compiled
 
 
 def coverage(positions: np.ndarray, yaws: np.ndarray, times: np.ndarray, camera: Camera,
-             water: WaterRaster, obs: ObstacleArrays, world: PhysicalWorld | None = None
-             ) -> tuple[np.ndarray, np.ndarray]:
+             water: WaterRaster, obs: ObstacleArrays, world: PhysicalWorld | None = None,
+             compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Effective area [m²] and ratio to the footprint area, per step; against the raster
-    truth of a ``physical`` world (shadow and glint) when one is given."""
+    truth of a ``physical`` world (shadow and glint) when one is given (``compiled``: shadow_mask's)."""
     cells, cell_area = camera.footprint_grid(positions, yaws)
     if world is not None:  # raster truth; high-glint pixels are not valid data either
         valid = np.array([world.on_water(c) & ~world.in_shadow(c, t) & ~world.glinted(c, p)
                           for c, t, p in zip(cells, times, positions, strict=True)])
     else:
-        valid = water.lookup(cells) & ~shadow_mask(cells, times, obs)
+        valid = water.lookup(cells) & ~shadow_mask(cells, times, obs, compiled)
     n = cells.shape[1]
     ratio = valid.sum(axis=1) / n
     return ratio * cell_area * n, ratio
