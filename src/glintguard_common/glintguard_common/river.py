@@ -102,6 +102,15 @@ class River:
         shape = p.shape[:-1]
         flat = p.reshape(-1, 2)
         m = len(self.centerline)
+        if len(flat) == 1 and (near is not None or m > WHOLE_SEARCH_VERTICES):  # one point (a vehicle)
+            x, y = float(flat[0, 0]), float(flat[0, 1])
+            if near is not None:
+                i = int(np.reshape(near, -1)[0])
+                segments = [min(max(i + d, 0), m - 2) for d in (-1, 0, 1)]
+            else:
+                i = int(self._tree.query((x, y))[1])
+                segments = [min(max(i - 1, 0), m - 2), min(i, m - 2)]
+            return self._project_one(x, y, segments, shape)
         if near is not None:  # a point moves less than a segment: the hinted one and its neighbours
             lo = np.clip(np.reshape(near, (-1, 1)) + _NEAR, 0, m - 2)
             a, t, seg_len = self.centerline[lo], self._unit_tangents[lo], self._segment_lengths[lo]
@@ -129,6 +138,37 @@ class River:
         s = self.arc_length[seg] + along[rows, best]
         return Projection(s.reshape(shape), lat.reshape(shape), tb.reshape(shape + (2,)),
                           self.half_width_at(s).reshape(shape), seg.reshape(shape))
+
+    def _project_one(self, x: float, y: float, segments: list[int], shape: tuple) -> Projection:
+        """``project`` of one point over the candidate ``segments``, element for element the same
+        operations as the vectorised path (so the same bits), without its per-array overhead."""
+        best_d2 = np.inf
+        d2s = []
+        for i in segments:
+            (ax, ay), (tx, ty) = self._vertices[i], self._tangent_list[i]
+            rx, ry = x - ax, y - ay
+            along = min(max(rx * tx + ry * ty, 0.0), self._length_list[i])
+            ex, ey = rx - along * tx, ry - along * ty
+            d2s.append((ex * ex + ey * ey, i, along, ex, ey))
+            best_d2 = min(best_d2, d2s[-1][0])
+        _, seg, along, ex, ey = next(c for c in d2s if c[0] <= best_d2 + TIE_M2)  # the first within the tie
+        tx, ty = self._tangent_list[seg]
+        s = self.arc_length[seg] + along
+        return Projection(np.reshape(s, shape), np.reshape(tx * ey - ty * ex, shape),
+                          np.reshape(self._unit_tangents[seg], shape + (2,)),
+                          np.reshape(self.half_width_at(s), shape), np.reshape(seg, shape))
+
+    @cached_property
+    def _vertices(self) -> list[tuple[float, float]]:
+        return [tuple(v) for v in self.centerline.tolist()]
+
+    @cached_property
+    def _tangent_list(self) -> list[tuple[float, float]]:
+        return [tuple(t) for t in self._unit_tangents.tolist()]
+
+    @cached_property
+    def _length_list(self) -> list[float]:
+        return self._segment_lengths.tolist()
 
     @cached_property
     def _segment_lengths(self) -> np.ndarray:

@@ -103,3 +103,21 @@ def test_river_projection_on_straight_and_bent_river():
     np.testing.assert_allclose(river.contains(np.array([[50.0, 19.0], [50.0, 21.0]])), [True, False])
     with pytest.raises(ValueError):
         River(np.array([[0.0, 0.0], [0.0, 0.0]]), np.array([1.0, 1.0]))
+
+
+def test_one_point_projects_exactly_as_in_a_batch():
+    """River.project takes a scalar path for one point on a long river (a vehicle's position); it must
+    give the same bits as the vectorised path, searched by the k-d tree or from a segment hint, on a
+    meandering river with points on vertices, on bisectors of bends and off the water."""
+    x = np.arange(0.0, 600.0, 2.0)  # 300 vertices: beyond the whole-polyline search
+    river = River(np.stack((x, 30.0 * np.sin(x / 40.0)), axis=1), np.full(len(x), 40.0))
+    rng = np.random.default_rng(3)
+    points = np.vstack((np.column_stack((rng.uniform(-20, 620, 300), rng.uniform(-90, 90, 300))),
+                        river.centerline[::7], river.banks()[0][::11]))
+    batch = river.project(points)
+    hinted = river.project(points + 0.4, near=batch.segment)
+    for i, p in enumerate(points):
+        for one, many in ((river.project(p), batch), (river.project(p + 0.4, near=batch.segment[i]), hinted)):
+            for name in ("s", "lateral", "tangent", "half_width", "segment"):
+                assert np.array_equal(getattr(one, name), getattr(many, name)[i]), (i, name)
+    assert river.project(points[0]).s.shape == () and river.project(points[:1]).tangent.shape == (1, 2)
