@@ -36,4 +36,7 @@ ifds_planner:
       hold_fallback_heading: false
       latch_gamma: 4.0
       compiled: true
+      refine_rounds: 0
+      refine_samples: 24
+      refine_elite: 4
     core: {safety_margin_m: 6.0, state_timeout_s: 0.5, obstacle_timeout_s: 1.0, replan_distance_m: 5.0}

@@ -16,6 +16,11 @@ obstacles; the other obstacles keep their base side: the side chosen in an
 earlier cycle once the UAV came close (Γ < latch_gamma), else the natural
 side, away from the obstacle's centre as seen now.
 
+Optionally (``refine_rounds`` > 0, off by default) the grid's winner is refined by the cross-entropy
+method over per-obstacle ρ_k, σ_k and the speed scale (``ifds_planner.refine``). It lowers each cycle's
+cost but not the flown smoothness S (dense seeds 100–109: S 3.29–3.39 against 3.16 grid-only,
+docs/results.md), so the grid alone flies.
+
 Fallback when every candidate is infeasible: ``fallback_speed_scale`` · V0
 (absolute: scaling the current speed instead halved it at every fallback cycle
 and stopped a lagging real vehicle in front of the shadow) along the
@@ -49,6 +54,7 @@ from ifds_planner.critics import (
 from ifds_planner.ifds import modulate
 from ifds_planner.plan import PlannerStatus, PlanResult, steer_velocity
 from ifds_planner.reference import Altitude, CenterlineField
+from ifds_planner.refine import refine
 
 
 @dataclass(frozen=True)
@@ -79,6 +85,9 @@ class MPCConfig:
     hold_fallback_heading: bool = False  # True: hold the fallback's first heading (see module doc)
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
     compiled: bool = True  # the numba cycle (ifds_planner.kernel); False: the numpy reference below
+    refine_rounds: int = 0  # CEM rounds around the grid's winner (ifds_planner.refine); 0: the grid only
+    refine_samples: int = 24  # candidates per round
+    refine_elite: int = 4  # the cheapest kept to move the distribution
 
     def __post_init__(self) -> None:
         if not 1 <= self.horizon <= 200:
@@ -93,9 +102,12 @@ class MPCConfig:
             raise ValueError("ρ, σ and their candidate grids must be positive and non-empty")
         if not 0 < self.fallback_speed_scale <= 1 or self.max_obstacles < 1 or self.enumerated_sides < 0:
             raise ValueError("invalid fallback_speed_scale, max_obstacles or enumerated_sides")
+        if self.refine_rounds < 0 or self.refine_samples < 1 or not 1 <= self.refine_elite <= self.refine_samples:
+            raise ValueError("refine_rounds must be >= 0 and 1 <= refine_elite <= refine_samples")
 
 
 TIE = 1e-9  # relative: costs (or clearances) this close are equal (IfdsMpcPlanner.choose)
+REFINE_SEED = 20261216  # the refinement's draws: reproducible flights
 
 
 def obstacle_on_left(position: np.ndarray, heading: np.ndarray, centers: np.ndarray) -> np.ndarray:
@@ -140,11 +152,15 @@ class IfdsMpcPlanner:
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None
         self._fallback_dir: np.ndarray | None = None
+        self._rng = np.random.default_rng(REFINE_SEED)
+        self._refined: dict | None = None  # the last cycle's refined parameters and their obstacles' ids
 
     def reset(self) -> None:
         self._sides.clear()
         self._last = None
         self._fallback_dir = None
+        self._rng = np.random.default_rng(REFINE_SEED)
+        self._refined = None
 
     # -- candidates -----------------------------------------------------------------
     def _in_range(self, position: np.ndarray, obs: ObstacleArrays) -> ObstacleArrays:
@@ -280,7 +296,19 @@ class IfdsMpcPlanner:
             if engaged[j]:
                 self._sides[int(oid)] = float(params["theta"][best, j])
         env = self.envelope
-        vel = roll.velocities[best, 1]
+        vel, path, best_cost = roll.velocities[best, 1], roll.positions[best], float(cost[best])
+        c = self.config
+        if feasible and self.optimise and c.refine_rounds and len(obs):
+            last = self._refined if self._refined is not None and np.array_equal(self._refined["ids"], obs.ids) \
+                else None
+            won = refine(lambda cand: self.evaluate(state, obs, cand, altitude), params, best, best_cost, self._rng,
+                         c.refine_rounds, c.refine_samples, c.refine_elite, max(c.speed_scales), last)
+            self._refined = None
+            if won is not None:
+                cand, ev, i = won
+                vel, path, best_cost = ev.velocities[i, 1], ev.positions[i], float(ev.cost[i])
+                self._refined = {"ids": obs.ids.copy(), "rho": cand["rho"][0], "sigma": cand["sigma"][0],
+                                 "speed": float(cand["speed"][0])}
         if feasible:
             self._fallback_dir = None
         else:  # fallback_speed_scale·V0, not of the current speed: repeated fallbacks must not stop the UAV
@@ -293,5 +321,5 @@ class IfdsMpcPlanner:
                             yaw_rate=float(np.clip(turn, -env.max_turn_rate, env.max_turn_rate)))
         mode = "fallback" if not feasible else ("avoid" if len(obs) else "track")
         status = PlannerStatus(mode, feasible, not feasible, time.perf_counter() - t0, len(cost),
-                               float(cost[best]) if feasible else float("inf"))
-        return PlanResult(setpoint, status, roll.positions[best])
+                               best_cost if feasible else float("inf"))
+        return PlanResult(setpoint, status, path)
