@@ -5,7 +5,8 @@ evaluation seeds (0–49). Objective: highest success rate over both families,
 ties broken by the lower mean smoothness S; a PID must track the centerline
 (lateral time constant ≤ 20 s). Prints one line per setting and
 the winner. Stages: `pid` (coarse grid), `pid-fine` (around the coarse
-winner, which sat on the grid's edge), `ifds`. `make tune` runs all three
+winner, which sat on the grid's edge), `ifds`, `mpc` (the planner's grid), `field` (the reference
+flow's gains, for IFDS+MPC and IFDS-only). `make tune` runs them all
 (about 25 minutes on 2 cores); `python bench/tune_baselines.py pid-fine` one.
 `--scheduler tcp://HOST:8786` (`make tune SCHEDULER=...`) runs the flights on a dask.distributed
 cluster (docs/campaigns.md).
@@ -57,8 +58,8 @@ def search(algorithm: str, settings: list[SimConfig], describe, eligible=lambda 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("stages", nargs="*", default=["pid", "pid-fine", "ifds", "mpc"],
-                        choices=["pid", "pid-fine", "ifds", "mpc"])
+    parser.add_argument("stages", nargs="*", default=["pid", "pid-fine", "ifds", "mpc", "field"],
+                        choices=["pid", "pid-fine", "ifds", "mpc", "field"])
     parser.add_argument("--scheduler", default=None, help="dask.distributed scheduler address (tcp://HOST:8786)")
     args = parser.parse_args()
     SCHEDULER[0] = args.scheduler
@@ -83,6 +84,11 @@ def main() -> None:
         settings = [replace(base, ifds=IFDSConfig(rho=r, sigma=s)) for r in (1.0, 1.5, 3.0, 6.0)
                     for s in (0.5, 1.0, 2.0)]
         search("ifds", settings, lambda c: f"rho={c.ifds.rho} sigma={c.ifds.sigma}")
+    if "field" in which:  # the reference flow's χ_∞ and L, which IFDS-only and IFDS+MPC share
+        gains = [(60.0, 25.0), (45.0, 50.0), (30.0, 25.0), (30.0, 50.0), (30.0, 70.0), (20.0, 50.0)]
+        for algorithm in ("ifds_mpc", "ifds"):
+            search(algorithm, [replace(base, field_gains=g) for g in gains],
+                   lambda c: f"approach={c.field_gains[0]} deg lateral_scale={c.field_gains[1]} m")
 
 
 if __name__ == "__main__":

@@ -69,6 +69,7 @@ class SimConfig:
     frame_interval_s: float = 1.0  # camera trigger period for the effective-data rate
     vehicle: str = "ardupilot"  # "ardupilot" / "px4": the calibrated SITL response; "point_mass": ideal
     compiled_coverage: bool = True  # the coverage's shadow mask by numba (False: numpy, the reference)
+    field_gains: tuple[float, float] | None = None  # (χ_∞ [deg], L [m]) instead of CenterlineField's (tuning)
 
     def __post_init__(self) -> None:
         if self.vehicle not in VEHICLES:
@@ -181,8 +182,10 @@ def effective_data_rate(valid_ratio: np.ndarray, pixels: int, frame_interval_s: 
 
 def reference_field(scenario: Scenario, cfg: SimConfig) -> CenterlineField:
     """The centerline field every algorithm follows, converging on the scenario's goal."""
+    gains = {} if cfg.field_gains is None else {"approach_angle": np.deg2rad(cfg.field_gains[0]),
+                                                "lateral_scale": float(cfg.field_gains[1])}
     return CenterlineField(scenario.river, cfg.envelope.cruise_speed, scenario.survey_altitude,
-                           goal=(float(scenario.goal[0]), float(scenario.goal[1])))
+                           goal=(float(scenario.goal[0]), float(scenario.goal[1])), **gains)
 
 
 def make_planner(algorithm: str, scenario: Scenario, cfg: SimConfig) -> Planner:

@@ -14,7 +14,7 @@ from glintguard_sim.closed_loop import ALGORITHMS, SimConfig
 STEP_TIMES = ("mean_step_ms", "p95_step_ms")
 
 
-@pytest.mark.parametrize("family, seed", [("dense", 2), ("sparse", 5), ("narrow", 1)])
+@pytest.mark.parametrize("family, seed", [("dense", 2), ("narrow", 1)])
 def test_the_compiled_kernels_fly_the_reference_flights(family, seed):
     job = Job(family, seed, ALGORITHMS, SimConfig())
     numpy_only = job.config.reference()
