@@ -3,11 +3,11 @@
 Tuning seeds 1000–1019 of the dense and sparse families, disjoint from the
 evaluation seeds (0–49). Objective: highest success rate over both families,
 ties broken by the lower mean smoothness S; a PID must track the centerline
-(lateral time constant ≤ 20 s). Prints one line per setting and
-the winner. Stages: `pid` (coarse grid), `pid-fine` (around the coarse
-winner, which sat on the grid's edge), `ifds`, `mpc` (the planner's grid), `field` (the reference
-flow's gains, for IFDS+MPC and IFDS-only). `make tune` runs them all
-(about 25 minutes on 2 cores); `python bench/tune_baselines.py pid-fine` one.
+(lateral time constant ≤ 20 s); the field stage keeps only settings within 2 % of the best coverage
+ratio. Prints one line per setting and the winner. Stages: `pid` (coarse grid), `pid-fine` (around
+the coarse winner), `ifds`, `mpc` (the planner's grid), `field` (the reference flow's gains, shared by
+IFDS+MPC and IFDS-only). `make tune` runs them all (about 40 minutes on 2 cores);
+`python bench/tune_baselines.py pid-fine` one.
 `--scheduler tcp://HOST:8786` (`make tune SCHEDULER=...`) runs the flights on a dask.distributed
 cluster (docs/campaigns.md).
 """
@@ -28,13 +28,15 @@ from ifds_planner.mpc import MPCConfig
 SEEDS = range(1000, 1020)
 FAMILIES = ("dense", "sparse")
 MAX_LATERAL_TAU_S = 20.0
+COVERAGE_FLOOR = 0.98  # the field stage: within 2 % of the best setting's coverage ratio
 SCHEDULER: list[str | None] = [None]  # set from --scheduler in main()
 
 
-def evaluate(algorithm: str, cfg: SimConfig) -> tuple[float, float]:
+def evaluate(algorithm: str, cfg: SimConfig) -> tuple[float, float, float]:
+    """Success rate, mean S and mean coverage ratio over the tuning flights."""
     jobs = [Job(f, s, (algorithm,), cfg) for f in FAMILIES for s in SEEDS]
     rows = [r for res in run_jobs(jobs, default_workers(), progress=False, scheduler=SCHEDULER[0]) for r in res.rows]
-    return float(np.mean([r["success"] for r in rows])), float(np.mean([r["smoothness"] for r in rows]))
+    return tuple(float(np.mean([r[k] for r in rows])) for k in ("success", "smoothness", "mean_coverage_ratio"))
 
 
 def tracks_the_centerline(cfg: SimConfig) -> bool:
@@ -43,16 +45,24 @@ def tracks_the_centerline(cfg: SimConfig) -> bool:
     return cfg.pid.kp * cfg.envelope.cruise_speed * MAX_LATERAL_TAU_S >= 1.0 - 1e-9
 
 
-def search(algorithm: str, settings: list[SimConfig], describe, eligible=lambda cfg: True) -> SimConfig:
-    scored = []
+def search(algorithm: str, settings: list[SimConfig], describe, eligible=lambda cfg: True,
+           coverage_floor: float = 0.0) -> SimConfig:
+    """The eligible setting with the highest success, then the lowest S; with ``coverage_floor``, only
+    settings whose coverage ratio is at least that fraction of the best setting's are eligible (a
+    smoother flight that leaves the water is not a better survey)."""
+    results = []
     for cfg in settings:
-        success, smooth = evaluate(algorithm, cfg)
+        success, smooth, coverage = evaluate(algorithm, cfg)
+        results.append((cfg, success, smooth, coverage))
         note = "" if eligible(cfg) else " (not eligible: does not track the centerline)"
-        print(f"{algorithm} {describe(cfg)} success={100 * success:.1f}% S={smooth:.2f}{note}", flush=True)
-        if not note:
-            scored.append((-success, smooth, describe(cfg), cfg))
+        print(f"{algorithm} {describe(cfg)} success={100 * success:.1f}% S={smooth:.2f} coverage={coverage:.3f}{note}",
+              flush=True)
+    floor = coverage_floor * max(r[3] for r in results)
+    scored = [(-success, smooth, describe(cfg), cfg) for cfg, success, smooth, coverage in results
+              if eligible(cfg) and coverage >= floor]
     best = min(scored, key=lambda s: s[:2])
-    print(f"BEST {algorithm}: {best[2]} success={-100 * best[0]:.1f}% S={best[1]:.2f}", flush=True)
+    print(f"BEST {algorithm}: {best[2]} success={-100 * best[0]:.1f}% S={best[1]:.2f}"
+          + (f" (coverage ≥ {floor:.3f})" if coverage_floor else ""), flush=True)
     return best[3]
 
 
@@ -65,11 +75,13 @@ def main() -> None:
     SCHEDULER[0] = args.scheduler
     base = SimConfig()
     which = args.stages
-    if "pid-fine" in which:
-        grid = itertools.product((0.0025, 0.005, 0.01), (0.0, 0.001), (10.0, 15.0, 20.0, 25.0, 30.0, 35.0))
-        settings = [replace(base, pid=PIDConfig(kp=kp, ki=ki, kd=0.0, warning_range_m=wr)) for kp, ki, wr in grid]
+    if "pid-fine" in which:  # around the coarse winner on the calibrated vehicle (kp 0.01, warning 30, gain 0.6)
+        grid = itertools.product((0.0075, 0.01, 0.015), (25.0, 30.0, 35.0), (0.4, 0.6, 0.8))
+        settings = [replace(base, pid=PIDConfig(kp=kp, ki=0.0, kd=0.0, warning_range_m=wr, avoid_gain=ag))
+                    for kp, wr, ag in grid]
         search("pid", settings, lambda c: f"kp={c.pid.kp} ki={c.pid.ki} kd={c.pid.kd} "
-                                          f"warning={c.pid.warning_range_m}", tracks_the_centerline)
+                                          f"warning={c.pid.warning_range_m} avoid_gain={c.pid.avoid_gain}",
+               tracks_the_centerline)
     if "pid" in which:
         grid = itertools.product((0.01, 0.02, 0.04), (0.0, 0.05), (30.0, 45.0, 60.0), (0.6, 1.2))
         settings = [replace(base, pid=PIDConfig(kp=kp, kd=kd, warning_range_m=wr, avoid_gain=ag))
@@ -85,10 +97,11 @@ def main() -> None:
                     for s in (0.5, 1.0, 2.0)]
         search("ifds", settings, lambda c: f"rho={c.ifds.rho} sigma={c.ifds.sigma}")
     if "field" in which:  # the reference flow's χ_∞ and L, which IFDS-only and IFDS+MPC share
-        gains = [(60.0, 25.0), (45.0, 50.0), (30.0, 25.0), (30.0, 50.0), (30.0, 70.0), (20.0, 50.0)]
+        gains = [(60.0, 25.0), (45.0, 25.0), (30.0, 25.0), (45.0, 50.0), (30.0, 50.0), (20.0, 50.0)]
         for algorithm in ("ifds_mpc", "ifds"):
             search(algorithm, [replace(base, field_gains=g) for g in gains],
-                   lambda c: f"approach={c.field_gains[0]} deg lateral_scale={c.field_gains[1]} m")
+                   lambda c: f"approach={c.field_gains[0]} deg lateral_scale={c.field_gains[1]} m",
+                   coverage_floor=COVERAGE_FLOOR)
 
 
 if __name__ == "__main__":

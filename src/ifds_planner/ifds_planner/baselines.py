@@ -31,14 +31,14 @@ from ifds_planner.reference import Altitude, CenterlineField
 
 @dataclass(frozen=True)
 class PIDConfig:
-    kp: float = 0.005  # [rad/m]     tuned: docs/baselines.md
+    kp: float = 0.0075  # [rad/m]     tuned on the calibrated vehicle: docs/baselines.md
     ki: float = 0.0  # [rad/(m·s)]
     kd: float = 0.0  # [rad·s/m]
     max_correction: float = 1.0  # [rad]
     integral_limit: float = 200.0  # [m·s]
-    warning_range_m: float = 15.0
+    warning_range_m: float = 30.0
     probes: int = 12
-    avoid_gain: float = 1.2  # [rad] steering bias at zero hit distance
+    avoid_gain: float = 0.8  # [rad] steering bias at zero hit distance
     min_speed_scale: float = 0.5
 
     def __post_init__(self) -> None:

@@ -18,8 +18,8 @@ side, away from the obstacle's centre as seen now.
 
 Optionally (``refine_rounds`` > 0, off by default) the grid's winner is refined by the cross-entropy
 method over per-obstacle ρ_k, σ_k and the speed scale (``ifds_planner.refine``). It lowers each cycle's
-cost but not the flown smoothness S (dense seeds 100–109: S 3.29–3.39 against 3.16 grid-only,
-docs/results.md), so the grid alone flies.
+cost but not the flown smoothness S (dense seeds 100–109, the 30°/50 m field: S 3.29–3.39 against 3.16
+grid-only, docs/results.md), so the grid alone flies.
 
 Fallback when every candidate is infeasible: ``fallback_speed_scale`` · V0
 (absolute: scaling the current speed instead halved it at every fallback cycle

@@ -45,10 +45,10 @@ class CenterlineField:
     river: River
     speed: float = 10.0  # V0
     altitude: float = 100.0  # survey altitude [m]
-    # χ_∞ and L tuned for smoothness on dense seeds 100–109 (docs/results.md): the flow returns to the
-    # centerline after a shadow at ≤ 30°, over ~50 m, instead of weaving back at up to 60°
+    # χ_∞ tuned by `make tune`'s field stage (docs/baselines.md): the flow returns to the centerline after
+    # a shadow at ≤ 30° instead of 60°; a gentler return (L = 50 m) is smoother still but leaves the water
     approach_angle: float = np.deg2rad(30.0)  # χ_∞
-    lateral_scale: float = 50.0  # L [m]
+    lateral_scale: float = 25.0  # L [m]
     k_z: float = 0.5  # altitude-hold gain [1/s]
     max_climb: float = 3.0  # [m/s]
     goal: tuple[float, float] | None = None  # the survey's end point (x, y), if it has one
