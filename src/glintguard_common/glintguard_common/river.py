@@ -106,7 +106,7 @@ class River:
             x, y = float(flat[0, 0]), float(flat[0, 1])
             if near is not None:
                 i = int(np.reshape(near, -1)[0])
-                segments = [min(max(i + d, 0), m - 2) for d in (-1, 0, 1)]
+                segments = [min(max(i + int(d), 0), m - 2) for d in _NEAR]
             else:
                 i = int(self._tree.query((x, y))[1])
                 segments = [min(max(i - 1, 0), m - 2), min(i, m - 2)]
@@ -142,7 +142,6 @@ class River:
     def _project_one(self, x: float, y: float, segments: list[int], shape: tuple) -> Projection:
         """``project`` of one point over the candidate ``segments``, element for element the same
         operations as the vectorised path (so the same bits), without its per-array overhead."""
-        best_d2 = np.inf
         d2s = []
         for i in segments:
             (ax, ay), (tx, ty) = self._vertices[i], self._tangent_list[i]
@@ -150,7 +149,7 @@ class River:
             along = min(max(rx * tx + ry * ty, 0.0), self._length_list[i])
             ex, ey = rx - along * tx, ry - along * ty
             d2s.append((ex * ex + ey * ey, i, along, ex, ey))
-            best_d2 = min(best_d2, d2s[-1][0])
+        best_d2 = min(c[0] for c in d2s)
         _, seg, along, ex, ey = next(c for c in d2s if c[0] <= best_d2 + TIE_M2)  # the first within the tie
         tx, ty = self._tangent_list[seg]
         s = self.arc_length[seg] + along

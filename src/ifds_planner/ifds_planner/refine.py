@@ -48,7 +48,7 @@ def refine(evaluate, params: dict[str, np.ndarray], best: int, cost: float, rng:
             "theta": params["theta"][best]}
     switches = params["switches"][best]  # the same sides as the winner: the same switch count
     winner, winner_cost = None, cost
-    pool = {name: mean[name][None] if name != "speed" else np.array([mean[name]]) for name in mean}
+    pool = {name: np.array([mean[name]]) for name in ("rho", "sigma", "speed")}  # the incumbent first
     pool_cost = np.array([cost])
     for r in range(rounds):
         cand = draw(rng, mean, 0.5 ** r, samples, max_speed_scale)
