@@ -10,7 +10,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
     ],
-    install_requires=["numpy>=1.26", "scipy>=1.11", "matplotlib>=3.6", "tqdm>=4.60", "glintguard_common",
+    install_requires=["numpy>=1.26", "scipy>=1.11", "numba>=0.59", "matplotlib>=3.6", "tqdm>=4.60", "glintguard_common",
                       "ifds_planner", "shadow_predictor", "dfaa_altitude", "sim_bridge", "rosbags>=0.10",
                       "distributed>=2023.1"],
     zip_safe=True,

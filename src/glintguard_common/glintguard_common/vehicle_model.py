@@ -25,9 +25,10 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import asdict, dataclass, replace
+from dataclasses import asdict, astuple, dataclass, replace
 
 import numpy as np
+from numba import njit
 
 from glintguard_common.state import FlightEnvelope
 
@@ -53,78 +54,90 @@ class ResponseModel:
             raise ValueError("delay_s must be in [0, 2] s")
 
 
+@njit(cache=True, nogil=True)
 def _clip_norm(x: float, y: float, limit: float) -> tuple[float, float]:
     n = math.hypot(x, y)
     return (x * limit / n, y * limit / n) if n > limit else (x, y)
 
 
+@njit(cache=True, nogil=True)
+def _integrate(x: np.ndarray, t: float, t_end: float, stop_at: float, target: np.ndarray,
+               m: np.ndarray) -> float:
+    """The cascade of the module docstring, from ``t`` in steps of m[9] up to ``t_end``, stopping before a
+    step that would start at or after ``stop_at`` (the next target takes effect then). ``x`` holds
+    p, v, a (9,) and is updated in place; ``target`` is (stamp, p_t, v_t, a_t), stamp NaN for none; ``m`` the
+    model's parameters in ``ResponseModel`` order. Returns the time reached."""
+    delay, k_pos, k_vel, v_xy, climb, descent, a_xy, a_z, jerk, h = m
+    vc, ff, ac = np.empty(3), np.empty(3), np.empty(3)
+    while t < t_end - 1e-9 and stop_at > t + 1e-9:
+        dt = min(h, t_end - t)
+        for i in range(3):
+            if math.isnan(target[0]):  # no target yet: hold where it is
+                vc[i], ff[i] = 0.0, 0.0
+            else:  # the target has moved on along v_t since it was stamped
+                vc[i] = target[4 + i] + k_pos * (target[1 + i] + target[4 + i] * (t - (target[0] + delay)) - x[i])
+                ff[i] = target[7 + i]
+        if math.hypot(vc[0], vc[1]) > v_xy:  # a saturated velocity command drops the feed-forward
+            vc[0], vc[1] = _clip_norm(vc[0], vc[1], v_xy)
+            ff[0] = ff[1] = 0.0
+        if not -descent <= vc[2] <= climb:
+            vc[2], ff[2] = min(max(vc[2], -descent), climb), 0.0
+        ex, ey, ez = vc[0] - x[3], vc[1] - x[4], vc[2] - x[5]
+        fx, fy = _clip_norm(k_vel * ex, k_vel * ey, math.sqrt(2.0 * jerk * math.hypot(ex, ey)))
+        fz = math.copysign(min(k_vel * abs(ez), math.sqrt(2.0 * jerk * abs(ez))), ez)
+        ac[0], ac[1] = _clip_norm(ff[0] + fx, ff[1] + fy, a_xy)
+        ac[2] = min(max(ff[2] + fz, -a_z), a_z)
+        dn = math.sqrt((ac[0] - x[6]) ** 2 + (ac[1] - x[7]) ** 2 + (ac[2] - x[8]) ** 2)
+        scale = min(1.0, jerk * dt / dn) if dn > 0 else 1.0
+        for i in range(3):
+            x[6 + i] += (ac[i] - x[6 + i]) * scale
+            x[3 + i] += x[6 + i] * dt
+            x[i] += x[3 + i] * dt
+        t += dt
+    return t
+
+
 class ModelVehicle:
-    """The response model integrated in time; targets queued by the time they take effect.
+    """The response model integrated in time (compiled: ``_integrate``); targets queued by the time
+    they take effect.
 
     A target is (p_t, v_t, a_t) valid at its stamp: between targets the position target moves
-    along v_t, as both autopilots propagate it.
+    along v_t, as both autopilots propagate it. ``p``, ``v`` and ``a`` are views of the state.
     """
 
     def __init__(self, model: ResponseModel, t: float, position, velocity=(0.0, 0.0, 0.0)) -> None:
         self.model = model
+        self._params = np.array(astuple(model), dtype=float)
         self.reset(t, position, velocity)
 
     def reset(self, t: float, position, velocity=(0.0, 0.0, 0.0)) -> None:
         """At ``t``, at ``position`` with ``velocity``, no acceleration and no target."""
         self.t = float(t)
-        self.p = [float(v) for v in position]
-        self.v = [float(v) for v in velocity]
-        self.a = [0.0, 0.0, 0.0]
+        self._x = np.concatenate((np.asarray(position, dtype=float), np.asarray(velocity, dtype=float), np.zeros(3)))
+        self.p, self.v, self.a = self._x[0:3], self._x[3:6], self._x[6:9]
         self._queue: deque = deque()
-        self._target: tuple | None = None  # (stamp, p, v, a) in effect
+        self._target = np.full(10, np.nan)  # (stamp, p, v, a) in effect
 
     def command(self, t: float, position, velocity, accel=(0.0, 0.0, 0.0)) -> None:
         """A target sent at ``t`` (positions valid at ``t``)."""
-        self._queue.append((t + self.model.delay_s, t, tuple(map(float, position)), tuple(map(float, velocity)),
-                            tuple(map(float, accel))))
+        row = np.empty(10)
+        row[0], row[1:4], row[4:7], row[7:10] = t, position, velocity, accel
+        self._queue.append((t + self.model.delay_s, row))
 
     def advance(self, t_end: float) -> None:
-        m, h = self.model, self.model.step_s
-        p, v, a = self.p, self.v, self.a
         while self.t < t_end - 1e-9:
-            dt = min(h, t_end - self.t)
             while self._queue and self._queue[0][0] <= self.t + 1e-9:
-                _, stamp, tp, tv, ta = self._queue.popleft()
-                self._target = (stamp, tp, tv, ta)
-            if self._target is None:
-                tp, tv, ta, lead = tuple(p), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), 0.0
-            else:
-                stamp, tp, tv, ta = self._target
-                lead = self.t - (stamp + m.delay_s)  # the target has moved on since it was stamped
-            vc = [tv[i] + m.k_pos * (tp[i] + tv[i] * lead - p[i]) for i in range(3)]
-            ff = list(ta)
-            if math.hypot(vc[0], vc[1]) > m.max_speed_xy:  # a saturated velocity command drops the feed-forward
-                vc[0], vc[1] = _clip_norm(vc[0], vc[1], m.max_speed_xy)
-                ff[0] = ff[1] = 0.0
-            if not -m.max_descent <= vc[2] <= m.max_climb:
-                vc[2], ff[2] = min(max(vc[2], -m.max_descent), m.max_climb), 0.0
-            ex, ey, ez = vc[0] - v[0], vc[1] - v[1], vc[2] - v[2]
-            fx, fy = _clip_norm(m.k_vel * ex, m.k_vel * ey, math.sqrt(2.0 * m.max_jerk * math.hypot(ex, ey)))
-            fz = math.copysign(min(m.k_vel * abs(ez), math.sqrt(2.0 * m.max_jerk * abs(ez))), ez)
-            ac = [ff[0] + fx, ff[1] + fy, ff[2] + fz]
-            ac[0], ac[1] = _clip_norm(ac[0], ac[1], m.max_accel_xy)
-            ac[2] = min(max(ac[2], -m.max_accel_z), m.max_accel_z)
-            da = [ac[i] - a[i] for i in range(3)]
-            dn = math.sqrt(da[0] ** 2 + da[1] ** 2 + da[2] ** 2)
-            scale = min(1.0, m.max_jerk * dt / dn) if dn > 0 else 1.0
-            for i in range(3):
-                a[i] += da[i] * scale
-                v[i] += a[i] * dt
-                p[i] += v[i] * dt
-            self.t += dt
+                self._target = self._queue.popleft()[1]
+            stop_at = self._queue[0][0] if self._queue else math.inf
+            self.t = _integrate(self._x, self.t, t_end, stop_at, self._target, self._params)
 
     @property
     def position(self) -> np.ndarray:
-        return np.array(self.p)
+        return self.p.copy()
 
     @property
     def velocity(self) -> np.ndarray:
-        return np.array(self.v)
+        return self.v.copy()
 
 
 def replay(model: ResponseModel, targets: np.ndarray, times: np.ndarray, position, velocity) -> np.ndarray:

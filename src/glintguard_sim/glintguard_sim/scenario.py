@@ -22,11 +22,14 @@ speed reaches it; pairs near each other at those times keep a passable gap.
 from __future__ import annotations
 
 import json
+import math
+from bisect import bisect_left
 from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 
 import numpy as np
+from numba import njit
 from scipy.interpolate import CubicSpline
 
 from glintguard_common.river import River
@@ -157,68 +160,63 @@ class _Draw(NamedTuple):
 
 
 def _sample_obstacle(rng: np.random.Generator, river: River, spec: FamilySpec,
-                     s_range: tuple[float, float], cruise: float) -> _Draw:
+                     s_range: tuple[float, float], cruise: float, normals: dict[int, tuple]) -> _Draw:
+    """One obstacle drawn for arc length s ~ U(s_range); ``normals`` caches each segment's unit normal."""
     s = rng.uniform(*s_range)
-    proj_pt = river.point_at(s)
-    i = min(int(np.searchsorted(river.arc_length, s)), len(river.centerline) - 2)
-    tan = river.centerline[i + 1] - river.centerline[i]
-    tan /= np.linalg.norm(tan)
-    normal = np.array([-tan[1], tan[0]])
-    lat = np.clip(rng.normal(0.0, spec.lateral_sigma), -1.1, 1.1) * river.half_width_at(s)
-    ref_xy = proj_pt + lat * normal
+    arc = river.arc_length
+    i = min(bisect_left(arc, s), len(arc) - 2)  # np.searchsorted's index
+    if i not in normals:
+        tan = river.centerline[i + 1] - river.centerline[i]
+        tan = tan / np.linalg.norm(tan)
+        normals[i] = (-float(tan[1]), float(tan[0]))
+    nx, ny = normals[i]
+    lat = min(max(rng.normal(0.0, spec.lateral_sigma), -1.1), 1.1) * np.interp(s, arc, river.half_width)
+    s_on = min(max(s, arc[0]), arc[-1])  # river.point_at(s)
+    ref_x = np.interp(s_on, arc, river.centerline[:, 0]) + lat * nx
+    ref_y = np.interp(s_on, arc, river.centerline[:, 1]) + lat * ny
     a, b = rng.uniform(*spec.semi_axis, 2)
     p, q = rng.choice([1.0, 2.0], 2)
     heading = rng.uniform(0, 2 * np.pi)
     vel = rng.uniform(*spec.speed) * np.array([np.cos(heading), np.sin(heading), 0.0])
-    growth = rng.uniform(-spec.growth, spec.growth, 2)
+    gx, gy = rng.uniform(-spec.growth, spec.growth, 2)
     t_ref = s / cruise
-    axes0 = np.array([a, b, 55.0]) - np.append(growth, 0.0) * t_ref
-    center0 = np.append(ref_xy, 80.0) - vel * t_ref
+    axes0 = np.array([a - gx * t_ref, b - gy * t_ref, 55.0])
+    center0 = np.array([ref_x - vel[0] * t_ref, ref_y - vel[1] * t_ref, 80.0])
     return _Draw(center0, np.maximum(axes0, 1.0), (float(p), float(q)), float(rng.uniform(0, np.pi)), vel,
-                 np.append(growth, 0.0), t_ref)
+                 np.array([gx, gy, 0.0]), t_ref)
 
 
-def _radius(semi_axes: np.ndarray, growth: np.ndarray, factor: np.ndarray | float, t: np.ndarray) -> np.ndarray:
-    """Radius of a vertical cylinder around an obstacle at times t (horizontal axes (…, 2))."""
-    axes = np.maximum(semi_axes + growth * t[..., None], MIN_SEMI_AXIS_M)
-    return axes.max(axis=-1) * factor
+@njit(cache=True)
+def _radius(ax: float, ay: float, gx: float, gy: float, factor: float, t: float) -> float:
+    """Radius of a vertical cylinder around an obstacle at time t."""
+    return max(max(ax + gx * t, MIN_SEMI_AXIS_M), max(ay + gy * t, MIN_SEMI_AXIS_M)) * factor
 
 
-class _Placed:
-    """The draws accepted so far, with their horizontal parameters stacked (P, ·) so that a new
-    draw is tested against all of them at once."""
-
-    def __init__(self) -> None:
-        self.draws: list[_Draw] = []
-        self._rows: list[tuple] = []
-
-    def add(self, d: _Draw) -> None:
-        self.draws.append(d)
-        self._rows.append((d.center[:2], d.velocity[:2], d.semi_axes[:2], d.growth[:2], d.radius_factor, d.t_ref))
-        self.center, self.velocity, self.semi_axes, self.growth, self.factor, self.t_ref = (
-            np.array(col) for col in zip(*self._rows, strict=True))
-
-    def compatible(self, d: _Draw, start: np.ndarray, goal: np.ndarray, goal_time: float, gap: float) -> bool:
-        """Clear of the start and goal zones, and a ``gap`` from every placed obstacle the UAV
-        meets within 15 s of it, at 7 times spanning both encounters ± 6 s."""
-        factor = d.radius_factor
-        for pt, t in ((start, 0.0), (goal, goal_time)):
-            if np.linalg.norm(d.center[:2] + d.velocity[:2] * t - pt[:2]) < \
-                    _radius(d.semi_axes[:2], d.growth[:2], factor, np.array(t)) + 40.0:
+@njit(cache=True)
+def _clear(d: np.ndarray, zones: np.ndarray, placed: np.ndarray, gap: float) -> bool:
+    """Is the draw ``d`` (cx, cy, vx, vy, ax, ay, gx, gy, factor, t_ref) 40 m clear of the zones (x, y, t)
+    and ``gap`` clear of each placed row it meets within 15 s of, at 7 times spanning both encounters
+    ± 6 s?"""
+    for z in range(zones.shape[0]):
+        x, y, t = zones[z, 0], zones[z, 1], zones[z, 2]
+        if math.hypot(d[0] + d[2] * t - x, d[1] + d[3] * t - y) < _radius(d[4], d[5], d[6], d[7], d[8], t) + 40.0:
+            return False
+    for j in range(placed.shape[0]):
+        o = placed[j]
+        if abs(d[9] - o[9]) >= 15.0:
+            continue
+        lo, hi = min(d[9], o[9]) - 6.0, max(d[9], o[9]) + 6.0
+        for k in range(7):
+            t = max(lo + k * (hi - lo) / 6.0, 0.0)
+            dist = math.hypot(d[0] - o[0] + (d[2] - o[2]) * t, d[1] - o[1] + (d[3] - o[3]) * t)
+            if dist < _radius(d[4], d[5], d[6], d[7], d[8], t) + _radius(o[4], o[5], o[6], o[7], o[8], t) + gap:
                 return False
-        if not self.draws:
-            return True
-        near = np.abs(d.t_ref - self.t_ref) < 15.0
-        if not near.any():
-            return True
-        t_other = self.t_ref[near]
-        t = np.maximum(np.linspace(np.minimum(d.t_ref, t_other) - 6.0, np.maximum(d.t_ref, t_other) + 6.0, 7,
-                                   axis=-1), 0.0)  # (P, 7)
-        dist = np.linalg.norm((d.center[:2] - self.center[near])[:, None]
-                              + (d.velocity[:2] - self.velocity[near])[:, None] * t[..., None], axis=-1)
-        clear = _radius(d.semi_axes[:2], d.growth[:2], factor, t) \
-            + _radius(self.semi_axes[near][:, None], self.growth[near][:, None], self.factor[near][:, None], t) + gap
-        return not np.any(dist < clear)
+    return True
+
+
+def _row(d: _Draw) -> list[float]:
+    """The horizontal parameters ``_clear`` reads."""
+    return [*d.center[:2], *d.velocity[:2], *d.semi_axes[:2], *d.growth[:2], d.radius_factor, d.t_ref]
 
 
 def generate(family: str, seed: int, cruise_speed: float = 10.0, altitude: float = 100.0) -> Scenario:
@@ -240,13 +238,17 @@ def generate(family: str, seed: int, cruise_speed: float = 10.0, altitude: float
     else:
         spec = SPECS[family]
         target = int(rng.integers(spec.count[0], spec.count[1] + 1))
-        placed = _Placed()
-        goal_time = (river.length - 40.0) / cruise_speed
+        zones = np.array([[*start[:2], 0.0], [*goal[:2], (river.length - 40.0) / cruise_speed]])
+        placed: list[_Draw] = []
+        rows = np.empty((0, 10))
+        normals: dict[int, tuple] = {}
         for _ in range(4000):
-            if len(placed.draws) == target:
+            if len(placed) == target:
                 break
-            draw = _sample_obstacle(rng, river, spec, (70.0, river.length - 70.0), cruise_speed)
-            if placed.compatible(draw, start, goal, goal_time, spec.gap_m):
-                placed.add(draw)
-        obstacles = tuple(d.obstacle(i) for i, d in enumerate(placed.draws))
+            draw = _sample_obstacle(rng, river, spec, (70.0, river.length - 70.0), cruise_speed, normals)
+            row = _row(draw)
+            if _clear(np.array(row), zones, rows, spec.gap_m):
+                placed.append(draw)
+                rows = np.vstack((rows, row))
+        obstacles = tuple(d.obstacle(i) for i, d in enumerate(placed))
     return Scenario(family, seed, river, tuple(obstacles), start, goal, 15.0, time_limit, altitude, world)
