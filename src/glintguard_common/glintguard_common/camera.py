@@ -75,6 +75,15 @@ class Camera:
         heading, left = np.array([np.cos(yaw), np.sin(yaw)]), np.array([-np.sin(yaw), np.cos(yaw)])
         return np.asarray(position[:2], dtype=float) + fwd_d[:, None] * heading + left_d[:, None] * left
 
+    @staticmethod
+    def footprint_offsets(n_across: int = 32, n_along: int = 24) -> np.ndarray:
+        """(n_along·n_across, 2) the grid cells' centres as (along-track, across-track) fractions of the
+        footprint, in −0.5 … 0.5, across-track fastest."""
+        u = (np.arange(n_across) + 0.5) / n_across - 0.5
+        v = (np.arange(n_along) + 0.5) / n_along - 0.5
+        uu, vv = (g.ravel() for g in np.meshgrid(u, v))
+        return np.column_stack((vv, uu))
+
     def footprint_grid(self, position: np.ndarray, yaw: np.ndarray, n_across: int = 32,
                        n_along: int = 24) -> tuple[np.ndarray, np.ndarray]:
         """Cell centres (T, n, 2) covering the footprint of T poses, and each cell's area (T,).
@@ -85,9 +94,7 @@ class Camera:
         pos = np.atleast_2d(position)
         yaw = np.atleast_1d(yaw)
         swath, length = self.footprint_size_m(np.maximum(pos[:, 2], 0.0))
-        u = (np.arange(n_across) + 0.5) / n_across - 0.5  # across-track fraction
-        v = (np.arange(n_along) + 0.5) / n_along - 0.5  # along-track fraction
-        uu, vv = (g.ravel() for g in np.meshgrid(u, v))
+        vv, uu = self.footprint_offsets(n_across, n_along).T
         fwd = np.stack((np.cos(yaw), np.sin(yaw)), axis=-1)  # (T, 2)
         left = np.stack((-np.sin(yaw), np.cos(yaw)), axis=-1)
         cells = (pos[:, None, :2] + (vv[None, :, None] * length[:, None, None]) * fwd[:, None]

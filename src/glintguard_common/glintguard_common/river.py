@@ -28,6 +28,11 @@ class Projection:
     half_width: np.ndarray  # river half-width at the foot point [m]
     segment: np.ndarray  # index of the foot point's segment (a hint for the next call)
 
+    def batch_of_one(self) -> Projection:
+        """One point's projection as that of a batch of one point (its arrays with a leading axis of 1)."""
+        return Projection(*(np.reshape(v, (1,) + np.shape(v)) for v in
+                            (self.s, self.lateral, self.tangent, self.half_width, self.segment)))
+
 
 @dataclass(frozen=True, eq=False)
 class River:

@@ -14,7 +14,7 @@ import numpy as np
 
 def _finite_vec(value, name: str) -> np.ndarray:
     arr = np.asarray(value, dtype=float).reshape(-1)
-    if arr.shape != (3,) or not np.all(np.isfinite(arr)):
+    if arr.shape != (3,) or not np.isfinite(arr).all():
         raise ValueError(f"{name} must be 3 finite numbers, got {value!r}")
     return arr
 

@@ -14,7 +14,7 @@ import numpy as np
 
 from glintguard_common.camera import Camera
 from glintguard_common.river import River
-from glintguard_common.section_kernel import paint_sections, row_discs
+from glintguard_common.section_kernel import clear_water_counts, paint_sections, row_discs
 from glintguard_common.superellipsoid import ObstacleArrays, section_value
 from glintguard_sim.physical import PhysicalWorld
 
@@ -72,13 +72,35 @@ def coverage(positions: np.ndarray, yaws: np.ndarray, times: np.ndarray, camera:
              water: WaterRaster, obs: ObstacleArrays, world: PhysicalWorld | None = None,
              compiled: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """Effective area [m²] and ratio to the footprint area, per step; against the raster
-    truth of a ``physical`` world (shadow and glint) when one is given (``compiled``: shadow_mask's)."""
+    truth of a ``physical`` world (shadow and glint) when one is given. ``compiled``: the clear cells
+    of the super-ellipsoid truth counted by ``section_kernel.clear_water_counts`` without storing the
+    grid; else the grid, its water lookup and the shadow mask by numpy (the reference)."""
+    if world is None and compiled:
+        return _compiled_coverage(np.atleast_2d(positions), np.atleast_1d(yaws), times, camera, water, obs)
     cells, cell_area = camera.footprint_grid(positions, yaws)
     if world is not None:  # raster truth; high-glint pixels are not valid data either
         valid = np.array([world.on_water(c) & ~world.in_shadow(c, t) & ~world.glinted(c, p)
                           for c, t, p in zip(cells, times, positions, strict=True)])
     else:
-        valid = water.lookup(cells) & ~shadow_mask(cells, times, obs, compiled)
+        valid = water.lookup(cells) & ~shadow_mask(cells, times, obs, compiled=False)
     n = cells.shape[1]
     ratio = valid.sum(axis=1) / n
     return ratio * cell_area * n, ratio
+
+
+def _compiled_coverage(positions: np.ndarray, yaws: np.ndarray, times: np.ndarray, camera: Camera,
+                       water: WaterRaster, obs: ObstacleArrays) -> tuple[np.ndarray, np.ndarray]:
+    offsets = camera.footprint_offsets()
+    swath, length = camera.footprint_size_m(np.maximum(positions[:, 2], 0.0))
+    pose = np.column_stack((positions[:, :2], np.cos(yaws), np.sin(yaws), -np.sin(yaws), np.cos(yaws), length, swath))
+    times = np.ascontiguousarray(times, dtype=float)
+    candidate = np.zeros((len(times), len(obs)), dtype=bool)
+    if len(obs):  # the cells lie within half the footprint's diagonal of the UAV
+        centers, axes = obs.at(times)
+        candidate = (np.linalg.norm(centers[..., :2] - positions[:, None, :2], axis=-1)
+                     <= 0.5 * np.hypot(length, swath)[:, None] * (1 + 1e-9) + np.hypot(axes[..., 0], axes[..., 1])
+                     + 1e-6)
+    counts = clear_water_counts(pose, offsets, water.origin, water.cell, water.mask, times, candidate, obs)
+    n = len(offsets)
+    ratio = counts / n
+    return ratio * (swath * length / n) * n, ratio

@@ -27,13 +27,22 @@ def campaign(families: list[str], seeds: list[int], algorithms: tuple[str, ...],
              workers: int, out: Path, progress: bool = True, scheduler: str | None = None) -> list[dict]:
     """runs.csv, summary.csv, summary.md, scenarios/, trajectories/ and plots/ in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
+    plot_dir = out / "plots"
+    plot_dir.mkdir(exist_ok=True)
     mixed = len(families) > 1
     jobs = [Job(f, s, algorithms, cfg) for f in families for s in seeds]
-    results = run_jobs(jobs, workers, progress, on_result=lambda result: save_seed(out, result, mixed),
-                       scheduler=scheduler)
-    first: dict[str, object] = {}
-    for result in results:  # job order: the plots show each family's first seed
-        first.setdefault(result.scenario.family, result)
+    shown = {(f, seeds[0]) for f in families} if seeds else set()  # plots of each family's first seed
+
+    def arrived(result) -> None:  # saved at once; plotted while the other seeds fly
+        save_seed(out, result, mixed)
+        sc = result.scenario
+        if (sc.family, sc.seed) in shown:
+            tag = f"{sc.family}_seed{sc.seed}"
+            plots.top_view(sc, result.trajectories, plot_dir / f"top_view_{tag}.png")
+            plots.view_3d(sc, result.trajectories, plot_dir / f"trajectories_3d_{tag}.png")
+            plots.coverage_plot(sc, result.trajectories, cfg.camera, plot_dir / f"coverage_{tag}.png")
+
+    results = run_jobs(jobs, workers, progress, on_result=arrived, scheduler=scheduler)
     rows = sorted((r for res in results for r in res.rows), key=lambda r: (r["scenario"], r["seed"], r["algorithm"]))
     summary = summarise(rows)
     write_csv(out / "runs.csv", rows, RUN_COLUMNS)
@@ -42,13 +51,6 @@ def campaign(families: list[str], seeds: list[int], algorithms: tuple[str, ...],
     (out / "config.json").write_text(json.dumps({"families": families, "seeds": seeds, "algorithms": algorithms,
                                                  "workers": workers, "scheduler": scheduler, "config": repr(cfg)},
                                                 indent=1))
-    plot_dir = out / "plots"
-    plot_dir.mkdir(exist_ok=True)
-    for fam, res in first.items():
-        tag = f"{fam}_seed{res.scenario.seed}"
-        plots.top_view(res.scenario, res.trajectories, plot_dir / f"top_view_{tag}.png")
-        plots.view_3d(res.scenario, res.trajectories, plot_dir / f"trajectories_3d_{tag}.png")
-        plots.coverage_plot(res.scenario, res.trajectories, cfg.camera, plot_dir / f"coverage_{tag}.png")
     plots.summary_bars(summary, plot_dir / "summary.png")
     return summary
 

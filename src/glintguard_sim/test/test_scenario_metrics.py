@@ -5,8 +5,10 @@ import json
 import numpy as np
 import pytest
 
+from glintguard_common.camera import CAMERAS
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
 from glintguard_sim import metrics
+from glintguard_sim.coverage import coverage
 from glintguard_sim.scenario import FAMILIES, Scenario, generate
 
 
@@ -117,3 +119,20 @@ def test_the_culled_shadow_mask_equals_every_cell_at_every_step(family, seed):
     assert full.any()  # the flight's footprint met shadows
     for compiled in (True, False):
         np.testing.assert_array_equal(shadow_mask(cells, episode.times, obs, compiled), full)
+
+
+@pytest.mark.parametrize("family, seed", [("dense", 3), ("sparse", 1), ("narrow", 0)])
+def test_the_compiled_coverage_counts_the_same_cells_as_the_grid(family, seed):
+    """The compiled coverage never stores the footprint grid; its clear-water count must be the
+    numpy grid's (footprint cells ∩ water raster ∩ not shadow) at every step, to the bit."""
+    from glintguard_sim.closed_loop import run_episode
+    from glintguard_sim.coverage import WaterRaster
+
+    episode = run_episode(generate(family, seed), "ifds_mpc")
+    water = WaterRaster.from_river(episode.scenario.river)
+    area, ratio = episode.coverage(water)
+    ref_area, ref_ratio = coverage(episode.positions, episode.yaws, episode.times, CAMERAS[episode.config.camera],
+                                  water, episode.scenario.obstacle_arrays(), compiled=False)
+    assert 0.0 < ratio.min() < ratio.max() <= 1.0  # shadow, banks and open water all met
+    np.testing.assert_array_equal(ratio, ref_ratio)
+    np.testing.assert_array_equal(area, ref_area)

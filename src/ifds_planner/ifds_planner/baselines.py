@@ -101,7 +101,7 @@ class PidPlanner:
             closeness = 1.0 - hit / c.warning_range_m
             course = course_now + sign * c.avoid_gain * max(closeness, 0.1)
             scale = max(c.min_speed_scale, hit / c.warning_range_m)
-        ref = self.field(state.position[None], altitude=altitude)[0]
+        ref = self.field(state.position[None], altitude=altitude, projection=proj.batch_of_one())[0]
         vz = ref[2]
         vh = np.sqrt(max((env.cruise_speed * scale) ** 2 - vz**2, 0.0))
         vel = np.array([vh * np.cos(course), vh * np.sin(course), vz])
