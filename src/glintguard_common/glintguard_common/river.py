@@ -13,6 +13,7 @@ from functools import cached_property
 from pathlib import Path
 
 import numpy as np
+from numba import njit
 from scipy.spatial import cKDTree
 
 _NEAR = np.arange(-1, 2)
@@ -32,6 +33,35 @@ class Projection:
         """One point's projection as that of a batch of one point (its arrays with a leading axis of 1)."""
         return Projection(*(np.reshape(v, (1,) + np.shape(v)) for v in
                             (self.s, self.lateral, self.tangent, self.half_width, self.segment)))
+
+
+@njit(cache=True, nogil=True)
+def _project_one(x, y, near, cl, tangents, lengths):
+    """``River.project`` of one point: (segment, along, ex, ey) over the hinted segment ``near`` and its
+    neighbours, or (``near`` < 0) the two at the nearest vertex, with the vectorised path's arithmetic
+    element for element (so the same bits) and its tie rule."""
+    m = cl.shape[0]
+    if near >= 0:
+        first, count = near - 1, 3
+    else:
+        best_i, best_d2 = 0, np.inf
+        for i in range(m):
+            dx, dy = x - cl[i, 0], y - cl[i, 1]
+            d2 = dx * dx + dy * dy
+            if d2 < best_d2:
+                best_i, best_d2 = i, d2
+        first, count = best_i - 1, 2
+    d2s, out = np.empty(count), np.empty((count, 4))
+    for c in range(count):
+        i = min(max(first + c, 0), m - 2)
+        rx, ry = x - cl[i, 0], y - cl[i, 1]
+        tx, ty = tangents[i, 0], tangents[i, 1]
+        along = min(max(rx * tx + ry * ty, 0.0), lengths[i])
+        ex, ey = rx - along * tx, ry - along * ty
+        d2s[c] = ex * ex + ey * ey
+        out[c, 0], out[c, 1], out[c, 2], out[c, 3] = i, along, ex, ey
+    c = np.argmax(d2s <= d2s.min() + TIE_M2)  # the first within the tie
+    return int(out[c, 0]), out[c, 1], out[c, 2], out[c, 3]
 
 
 @dataclass(frozen=True, eq=False)
@@ -108,14 +138,14 @@ class River:
         flat = p.reshape(-1, 2)
         m = len(self.centerline)
         if len(flat) == 1 and (near is not None or m > WHOLE_SEARCH_VERTICES):  # one point (a vehicle)
-            x, y = float(flat[0, 0]), float(flat[0, 1])
-            if near is not None:
-                i = int(np.reshape(near, -1)[0])
-                segments = [min(max(i + int(d), 0), m - 2) for d in _NEAR]
-            else:
-                i = int(self._tree.query((x, y))[1])
-                segments = [min(max(i - 1, 0), m - 2), min(i, m - 2)]
-            return self._project_one(x, y, segments, shape)
+            hint = -1 if near is None else int(np.reshape(near, -1)[0])
+            seg, along, ex, ey = _project_one(float(flat[0, 0]), float(flat[0, 1]), hint, self.centerline,
+                                              self._unit_tangents, self._segment_lengths)
+            tx, ty = self._unit_tangents[seg]
+            s = self.arc_length[seg] + along
+            return Projection(np.reshape(s, shape), np.reshape(tx * ey - ty * ex, shape),
+                              np.reshape(self._unit_tangents[seg], shape + (2,)),
+                              np.reshape(self.half_width_at(s), shape), np.reshape(seg, shape))
         if near is not None:  # a point moves less than a segment: the hinted one and its neighbours
             lo = np.clip(np.reshape(near, (-1, 1)) + _NEAR, 0, m - 2)
             a, t, seg_len = self.centerline[lo], self._unit_tangents[lo], self._segment_lengths[lo]
@@ -143,36 +173,6 @@ class River:
         s = self.arc_length[seg] + along[rows, best]
         return Projection(s.reshape(shape), lat.reshape(shape), tb.reshape(shape + (2,)),
                           self.half_width_at(s).reshape(shape), seg.reshape(shape))
-
-    def _project_one(self, x: float, y: float, segments: list[int], shape: tuple) -> Projection:
-        """``project`` of one point over the candidate ``segments``, element for element the same
-        operations as the vectorised path (so the same bits), without its per-array overhead."""
-        d2s = []
-        for i in segments:
-            (ax, ay), (tx, ty) = self._vertices[i], self._tangent_list[i]
-            rx, ry = x - ax, y - ay
-            along = min(max(rx * tx + ry * ty, 0.0), self._length_list[i])
-            ex, ey = rx - along * tx, ry - along * ty
-            d2s.append((ex * ex + ey * ey, i, along, ex, ey))
-        best_d2 = min(c[0] for c in d2s)
-        _, seg, along, ex, ey = next(c for c in d2s if c[0] <= best_d2 + TIE_M2)  # the first within the tie
-        tx, ty = self._tangent_list[seg]
-        s = self.arc_length[seg] + along
-        return Projection(np.reshape(s, shape), np.reshape(tx * ey - ty * ex, shape),
-                          np.reshape(self._unit_tangents[seg], shape + (2,)),
-                          np.reshape(self.half_width_at(s), shape), np.reshape(seg, shape))
-
-    @cached_property
-    def _vertices(self) -> list[tuple[float, float]]:
-        return [tuple(v) for v in self.centerline.tolist()]
-
-    @cached_property
-    def _tangent_list(self) -> list[tuple[float, float]]:
-        return [tuple(t) for t in self._unit_tangents.tolist()]
-
-    @cached_property
-    def _length_list(self) -> list[float]:
-        return self._segment_lengths.tolist()
 
     @cached_property
     def _segment_lengths(self) -> np.ndarray:

@@ -247,9 +247,9 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
             tracker=TrackerConfig(dt=PREDICTOR_EVERY * env.dt), horizon_s=cfg.mpc.horizon * env.dt))
     for n in range(1, steps + 1):
         perceived = truth.advanced(s.t)
-        noise = noise_rng.normal(0.0, 1.0, (len(truth), 3)) * cfg.noise_sigma_m
-        noise[:, 2] = 0.0
         if cfg.noise_sigma_m > 0:
+            noise = noise_rng.normal(0.0, 1.0, (len(truth), 3)) * cfg.noise_sigma_m
+            noise[:, 2] = 0.0
             perceived = perceived.with_centers(perceived.center + noise)
         if tracker is not None:
             perceived = _tracked(tracker, perceived, cfg.mpc.horizon * env.dt)
