@@ -77,9 +77,10 @@ campaign: $(STAMP)
 	time $(VENV)/bin/glintguard campaign --scenario dense,sparse --runs 50 --seed 0 --workers 2 --out out/campaign \
 		$(if $(SCHEDULER),--scheduler $(SCHEDULER))
 
-# dense missions against the real ArduPilot and PX4 SITLs of ../shared/sitl (real time: ~56 min, 2.8 min a flight)
+# dense missions against the real ArduPilot and PX4 SITLs of ../shared/sitl (real time, 2.8 min a flight, three
+# SITLs at once: ~36 min)
 sitl-campaign: $(STAMP)
-	time $(VENV)/bin/glintguard sitl-campaign --runs 10 --seed 10 --out out/sitl-campaign
+	time $(VENV)/bin/glintguard sitl-campaign --runs 10 --seed 10 --ardupilot-lanes 2 --out out/sitl-campaign
 
 tune: $(STAMP)
 	$(PY) bench/tune_baselines.py $(if $(SCHEDULER),--scheduler $(SCHEDULER))
