@@ -1,4 +1,4 @@
-"""DSM shadow casting speed (issue target: 1000 × 1000 raster ≤ 0.5 s)."""
+"""DSM shadow casting speed (issue 12 target: 1000 × 1000 raster ≤ 0.5 s), mask → ellipses, the EKF cycle."""
 
 import copy
 
@@ -7,6 +7,20 @@ import numpy as np
 from shadow_predictor.raster import Raster
 from shadow_predictor.shadows import cast_shadows
 from shadow_predictor.sun import SunPosition
+
+
+def test_cast_shadows_real_terrain_1000x1000(benchmark):
+    """The USGS Jacksboro DEM (shadow_predictor.dem) resampled bilinearly to 1000 × 1000 cells of 30 m,
+    at a low sun (10°: rays reach 4.8 km, 160 cells)."""
+    from scipy.ndimage import zoom
+
+    from shadow_predictor.dem import jacksboro_dem
+
+    dem = jacksboro_dem()
+    z = zoom(dem.data, (1000 / dem.shape[0], 1000 / dem.shape[1]), order=1)
+    dsm = Raster(z, (0.0, 0.0), dem.cell * (dem.shape[1] - 1) / 999)
+    field = benchmark(cast_shadows, dsm, SunPosition(300.0, 10.0))
+    assert 0.1 < field.mask.data.mean() < 0.6
 
 
 def test_cast_shadows_1000x1000(benchmark):

@@ -108,7 +108,8 @@ class PhysicalWorld:
                 "clouds": [{"outline0": c.outline.tolist(), "base_height_m": c.base_height_m,
                             "velocity": c.velocity.tolist()} for c in self.clouds],
                 "wind": {"speed_mps": self.wind_speed, "toward_deg": self.wind_toward_deg},
-                "shadow_model": "terrain: DSM ray-marched toward the sun (shadow_predictor.shadows.cast_shadows); "
+                "shadow_model": "terrain: the DSM as a bilinear surface, shadowed where it rises above the sun ray "
+                                "(shadow_predictor.shadows.cast_shadows); "
                                 "cloud: outline0 + velocity*t - base_height*tan(zenith) toward the sun; "
                                 "only water cells count"}
 

@@ -7,8 +7,16 @@ import numpy as np
 import pytest
 
 from glintguard_common.river import River
+from shadow_predictor.dem import jacksboro_dem
 from shadow_predictor.raster import Raster
-from shadow_predictor.shadows import Cloud, cast_shadows, cloud_shadows, shadows_on_water, water_mask
+from shadow_predictor.shadows import (
+    Cloud,
+    cast_shadows,
+    cloud_shadows,
+    march_shadows,
+    shadows_on_water,
+    water_mask,
+)
 from shadow_predictor.sun import SunPosition, sun_position
 
 
@@ -89,3 +97,16 @@ def test_only_shadow_on_water_counts_and_grids_must_match():
     assert on_water.sum() == water.data.sum() == pytest.approx(100 * 20, abs=100)
     with pytest.raises(ValueError, match="mismatched"):
         shadows_on_water(water, Raster(np.ones((50, 50), dtype=bool), (0.0, 0.0), 2.0))
+
+
+@pytest.mark.parametrize("azimuth, elevation", [(135.0, 10.0), (300.0, 20.0), (225.0, 25.0), (300.0, 30.0)])
+def test_real_terrain_shadows_match_a_fine_ray_march(azimuth, elevation):
+    """On a real DEM (USGS, the Jacksboro fault ridges matplotlib ships), the sweep agrees with rays
+    marched at 1/32 of a cell over the same continuous terrain: IoU ≥ 0.9, the thin ridge shadows of a
+    high sun included (the cell-stepping caster this replaced lost about 40 % of their overlap)."""
+    dem = jacksboro_dem()
+    dsm = Raster(dem.data[:120, 200:320], (0.0, 0.0), dem.cell)  # 9 km of its steepest ridges
+    sun = SunPosition(azimuth, elevation)
+    swept, marched = cast_shadows(dsm, sun).mask.data, march_shadows(dsm, sun, 32)
+    assert marched.sum() >= 20  # the window has shadow at this sun
+    assert (swept & marched).sum() / (swept | marched).sum() >= 0.9
