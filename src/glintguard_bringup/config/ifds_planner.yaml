@@ -39,4 +39,7 @@ ifds_planner:
       refine_rounds: 0
       refine_samples: 24
       refine_elite: 4
-    core: {safety_margin_m: 6.0, state_timeout_s: 0.5, obstacle_timeout_s: 1.0, replan_distance_m: 5.0}
+    # centre_filter_gain < 1 filters each obstacle's centre by id: for a detector without a tracker (the
+    # shadow predictor's EKF tracks need none); 0.1 keeps raw σ = 3 m detections smooth (docs/results.md)
+    core: {safety_margin_m: 6.0, state_timeout_s: 0.5, obstacle_timeout_s: 1.0, replan_distance_m: 5.0,
+           centre_filter_gain: 1.0}

@@ -51,12 +51,18 @@ def _config(args: argparse.Namespace) -> SimConfig:
     vehicle = "point_mass" if args.command == "fly" else getattr(args, "vehicle", "ardupilot")
     cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0,
                     track_obstacles=getattr(args, "track", False), dfaa=not getattr(args, "no_dfaa", False),
-                    vehicle=vehicle)
+                    vehicle=vehicle, centre_filter_gain=getattr(args, "centre_filter", 1.0))
     if getattr(args, "config_dir", None):
         cfg = sim_config_from_yaml(args.config_dir, cfg)
     if getattr(args, "horizon", None):
         cfg = replace(cfg, mpc=replace(cfg.mpc, horizon=args.horizon))
     return cfg
+
+
+def _centre_filter(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--centre-filter", type=float, default=1.0, metavar="GAIN",
+                   help="the planner core's filter gain α on each obstacle's centre, for untracked detections "
+                        "(default 1: off; docs/results.md)")
 
 
 def _yaml(p: argparse.ArgumentParser) -> None:
@@ -105,6 +111,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--track", action="store_true",
                    help="perceive through the shadow predictor's EKF tracker (estimated motion, not the truth)")
     p.add_argument("--no-dfaa", action="store_true", help="IFDS+MPC at the fixed survey altitude (no DFAA)")
+    _centre_filter(p)
     _common(p, 50)
 
     p = sub.add_parser("scenario", help="write one scenario as JSON")
@@ -122,6 +129,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--sigmas", default="0,1,2,3,4")
     p.add_argument("--algorithms", type=_algorithms, default=ALGORITHMS)
     p.add_argument("--track", action="store_true", help="perceive through the EKF tracker")
+    _centre_filter(p)
     _common(p, 20)
 
     p = sub.add_parser("vehicle-sim", help="a MAVLink vehicle (PX4 or ArduPilot behaviour) for tests and demos")

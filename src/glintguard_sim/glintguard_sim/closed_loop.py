@@ -70,6 +70,7 @@ class SimConfig:
     vehicle: str = "ardupilot"  # "ardupilot" / "px4": the calibrated SITL response; "point_mass": ideal
     compiled_coverage: bool = True  # the coverage's shadow mask by numba (False: numpy, the reference)
     field_gains: tuple[float, float] | None = None  # (χ_∞ [deg], L [m]) instead of CenterlineField's (tuning)
+    centre_filter_gain: float = 1.0  # the planner core's α on obstacle centres (CoreConfig; 1: off)
 
     def __post_init__(self) -> None:
         if self.vehicle not in VEHICLES:
@@ -171,7 +172,8 @@ def sim_config_from_yaml(config_dir: Path, base: SimConfig | None = None) -> Sim
     planner = from_params(PlannerNodeConfig, load_node_params(config_dir / "ifds_planner.yaml", "ifds_planner"))
     dfaa = from_params(DfaaNodeConfig, load_node_params(config_dir / "dfaa_altitude.yaml", "dfaa_altitude"))
     return replace(base or SimConfig(), envelope=planner.envelope, mpc=planner.mpc,
-                   safety_margin_m=planner.core.safety_margin_m, camera=dfaa.camera, dfaa_config=dfaa.core)
+                   safety_margin_m=planner.core.safety_margin_m, centre_filter_gain=planner.core.centre_filter_gain,
+                   camera=dfaa.camera, dfaa_config=dfaa.core)
 
 
 def effective_data_rate(valid_ratio: np.ndarray, pixels: int, frame_interval_s: float) -> float:
@@ -238,7 +240,8 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     rec[0] = (s.t, *s.position, s.yaw)
     vel = [s.velocity]
     n = 0
-    core = PlannerCore(planner, env, CoreConfig(safety_margin_m=cfg.safety_margin_m))
+    core = PlannerCore(planner, env, CoreConfig(safety_margin_m=cfg.safety_margin_m,
+                                                centre_filter_gain=cfg.centre_filter_gain))
     tracker = ShadowTracker(TrackerConfig(dt=env.dt, position_noise_m=max(cfg.noise_sigma_m, 0.3))) \
         if cfg.track_obstacles else None
     predictor = None

@@ -33,10 +33,15 @@ class CoreConfig:
     state_timeout_s: float = 0.5
     obstacle_timeout_s: float = 1.0
     replan_distance_m: float = 5.0  # plan on from the last setpoint's trajectory while the vehicle is this close
+    # α of a constant-gain filter on each obstacle's centre, by id (1: off). For detections without a tracker:
+    # the centre predicted along the reported velocity, then ĉ ← ĉ + α·(z − ĉ)
+    centre_filter_gain: float = 1.0
 
     def __post_init__(self) -> None:
         if self.safety_margin_m < 0 or self.state_timeout_s <= 0 or self.obstacle_timeout_s <= 0:
             raise ValueError("safety_margin_m must be >= 0 and the timeouts positive")
+        if not 0 < self.centre_filter_gain <= 1:
+            raise ValueError("centre_filter_gain must be in (0, 1]")
         if self.replan_distance_m < 0:
             raise ValueError("replan_distance_m must be >= 0 (0: always plan from the measured state)")
 
@@ -51,12 +56,24 @@ class PlannerCore:
         self.obstacles_stamp = -math.inf
         self.altitude: AltitudeCommand | None = None
         self.reference: Setpoint | None = None  # the last setpoint: where the plan has the vehicle at its t
+        self._centres: dict[int, tuple[np.ndarray, float]] = {}  # filtered centre and stamp per obstacle id
 
     def on_state(self, state: UAVState) -> None:
         self.state = state
 
     def on_obstacles(self, obstacles: ObstacleArrays, stamp: float) -> None:
-        """Obstacles described at time ``stamp`` (their motion model starts there)."""
+        """Obstacles described at time ``stamp`` (their motion model starts there), their centres filtered
+        by id when ``centre_filter_gain`` < 1 (an id not seen for ``obstacle_timeout_s`` starts afresh)."""
+        gain = self.config.centre_filter_gain
+        if gain < 1 and len(obstacles):
+            centres = obstacles.center.copy()
+            for k, oid in enumerate(obstacles.ids.tolist()):
+                last = self._centres.get(oid)
+                if last is not None and 0 <= stamp - last[1] <= self.config.obstacle_timeout_s:
+                    predicted = last[0] + obstacles.velocity[k] * (stamp - last[1])
+                    centres[k] = predicted + gain * (centres[k] - predicted)
+                self._centres[oid] = (centres[k].copy(), stamp)
+            obstacles = obstacles.with_centers(centres)
         self.obstacles, self.obstacles_stamp = obstacles, stamp
 
     def on_altitude(self, command: AltitudeCommand | None) -> None:

@@ -220,3 +220,33 @@ def test_the_node_core_flies_to_the_mission_goal(tmp_path, straight_river):
     mission.write_text(json.dumps({"river": river, "goal": "north"}))
     with pytest.raises(ValueError, match="goal"):
         build_planner_core(PlannerNodeConfig(mission_file=str(mission)))
+
+
+def _drifting(center, velocity, oid=0):
+    return ObstacleArrays.from_obstacles([SuperEllipsoid(center=center, semi_axes=[8.0, 8.0, 55.0],
+                                                         velocity=velocity, obstacle_id=oid)])
+
+
+def test_the_centre_filter_follows_a_drifting_obstacle_without_lag_and_averages_noise():
+    """ĉ ← ĉ + α(z − ĉ) after predicting along the reported velocity: exact measurements of a constant drift
+    pass unchanged, and white noise of σ leaves σ·√(α/(2 − α)) (the filter's steady-state variance)."""
+    from ifds_planner.core import CoreConfig
+
+    river = River(np.array([[0.0, 0.0], [400.0, 0.0]]), np.array([50.0, 50.0]))
+    env = FlightEnvelope()
+    core = PlannerCore(PidPlanner(CenterlineField(river), env), env, CoreConfig(centre_filter_gain=0.1))
+    v = np.array([0.6, -0.3, 0.0])
+    for k in range(50):
+        t = 0.1 * k
+        core.on_obstacles(_drifting(np.array([100.0, 5.0, 80.0]) + v * t, v), t)
+    np.testing.assert_allclose(core.obstacles.center[0], np.array([100.0, 5.0, 80.0]) + v * 4.9, atol=1e-9)
+    rng = np.random.default_rng(3)
+    errors = []
+    for k in range(50, 4050):
+        t = 0.1 * k
+        truth = np.array([100.0, 5.0, 80.0]) + v * t
+        core.on_obstacles(_drifting(truth + np.append(rng.normal(0.0, 3.0, 2), 0.0), v), t)
+        errors.append(core.obstacles.center[0, :2] - truth[:2])
+    assert np.std(errors[100:]) == pytest.approx(3.0 * np.sqrt(0.1 / 1.9), rel=0.1)
+    core.on_obstacles(_drifting([0.0, 0.0, 80.0], [0.0, 0.0, 0.0], oid=7), 500.0)  # a new id: taken as measured
+    np.testing.assert_array_equal(core.obstacles.center[0], [0.0, 0.0, 80.0])
