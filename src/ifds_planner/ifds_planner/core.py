@@ -63,16 +63,18 @@ class PlannerCore:
 
     def on_obstacles(self, obstacles: ObstacleArrays, stamp: float) -> None:
         """Obstacles described at time ``stamp`` (their motion model starts there), their centres filtered
-        by id when ``centre_filter_gain`` < 1 (an id not seen for ``obstacle_timeout_s`` starts afresh)."""
+        by id when ``centre_filter_gain`` < 1. Only this message's ids are kept, so an id that leaves (and
+        one last seen over ``obstacle_timeout_s`` ago) starts afresh, and the memory stays bounded."""
         gain = self.config.centre_filter_gain
-        if gain < 1 and len(obstacles):
-            centres = obstacles.center.copy()
+        if gain < 1:
+            centres, kept = obstacles.center.copy(), {}
             for k, oid in enumerate(obstacles.ids.tolist()):
                 last = self._centres.get(oid)
                 if last is not None and 0 <= stamp - last[1] <= self.config.obstacle_timeout_s:
                     predicted = last[0] + obstacles.velocity[k] * (stamp - last[1])
                     centres[k] = predicted + gain * (centres[k] - predicted)
-                self._centres[oid] = (centres[k].copy(), stamp)
+                kept[oid] = (centres[k].copy(), stamp)
+            self._centres = kept
             obstacles = obstacles.with_centers(centres)
         self.obstacles, self.obstacles_stamp = obstacles, stamp
 
