@@ -56,10 +56,11 @@ $(JSTAMP): requirements-dev.txt constraints-jazzy.txt $(wildcard src/*/setup.py)
 	$(JAZZY)/bin/python -m pip install --quiet -c constraints-jazzy.txt -r requirements-dev.txt $(addprefix -e ,$(PKGS))
 	touch $@
 
-# the core tests under the Jazzy library versions (the wall-clock flights and colcon run once, above)
+# the core tests under the Jazzy library versions (the wall-clock flights, whole simulated campaigns and
+# colcon run once, above; the rclpy flights of test-ros fly whole missions under these versions)
 test-jazzy: $(JSTAMP)
 	$(JAZZY)/bin/python -c "import numpy, scipy; print('numpy', numpy.__version__, 'scipy', scipy.__version__)"
-	$(JAZZY)/bin/python -m pytest -m "not live and not ros"
+	$(JAZZY)/bin/python -m pytest -m "not live and not ros and not campaign"
 
 # ROS 2 Jazzy (sourced, /opt/ros/jazzy, or ../shared/ros2/install-ros), colcon build of ros2_ws, rclpy tests
 test-ros: $(JSTAMP)

@@ -59,3 +59,14 @@ def test_first_compiled_cycle(benchmark):
     benchmark.pedantic(fresh, rounds=3, iterations=1)
     benchmark.extra_info["warm_up_s"] = seconds
     assert max(seconds) < 60.0
+
+
+def test_escape_step(benchmark):
+    """One cycle of the escape manoeuvre alone (64 commands × 50 steps, 8 obstacles; numpy): what a
+    fallback cycle adds to the MPC's. Target ≤ 10 ms, a tenth of the 10 Hz period."""
+    from ifds_planner.escape import Escape
+
+    _, state, obs = setup(20, 8)
+    escape = Escape(FlightEnvelope())
+    velocity, _ = benchmark(escape.plan, state, obs, np.array([10.0, 0.0, 0.0]))
+    assert np.all(np.isfinite(velocity))

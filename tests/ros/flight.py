@@ -24,9 +24,23 @@ from glintguard_common import ros_convert as rc
 from glintguard_sim.scenario import Scenario, generate
 
 NAMESPACE = "/uav1"
-SUN_UTC = "2024-07-15T04:00:00"  # noon at the site: the predictor's sun is up
+SUN_UTC = "2024-07-15T04:00:00"  # noon at the site: the predictor's sun is up (the physical family: its own)
 ENGAGE_S = 90.0  # boot, arm and take-off to the survey altitude, at most
 RECORDED = [t for t in topics.ALL]
+
+
+CLEAN_EXITS = (0, -2, 130)  # exited, or stopped by the launch's SIGINT (-2 / 130 as a shell reports it)
+
+
+def assert_clean_exits(case, proc_info, proc_output) -> None:
+    """Every process of the launch exited cleanly; a failure quotes the end of the dead process's own
+    output (its traceback), which a truncated CI log of the whole launch would lose."""
+    for info in proc_info:
+        if info.returncode not in CLEAN_EXITS:
+            ios = proc_output[info.process_name] if info.process_name in proc_output.process_names() else []
+            text = b"".join(io.text for io in ios)
+            case.fail(f"{info.process_name} exited with code {info.returncode}; the end of its output:\n"
+                      f"{text.decode(errors='replace')[-4000:]}")
 
 
 def full(t: topics.Topic) -> str:
@@ -36,12 +50,14 @@ def full(t: topics.Topic) -> str:
 @dataclass
 class Flight:
     """``autopilot``: "vehicle-sim" (our MAVLink simulator on ``port``, ArduPilot behaviour with the
-    calibrated response), or "ardupilot" / "px4": the real SITL of ../shared/sitl, started here."""
+    calibrated response), or "ardupilot" / "px4": the real SITL of ../shared/sitl, started here.
+    ``camera_output``: the simulated camera's (mask, or image for the shadow segmenter)."""
 
     family: str
     seed: int
     port: int
     autopilot: str = "vehicle-sim"
+    camera_output: str = "mask"
     out: Path = field(default_factory=lambda: Path(tempfile.mkdtemp(prefix="glintguard_ros_flight_")))
     sitl: object = None
 
@@ -61,7 +77,9 @@ class Flight:
         return Scenario.load(self.mission_file)
 
     def launch_description(self, ready) -> LaunchDescription:
-        generate(self.family, self.seed).save(self.mission_file)
+        scenario = generate(self.family, self.seed)
+        scenario.save(self.mission_file)
+        sun_utc = scenario.world.utc if scenario.world is not None else SUN_UTC  # the rendered frames' sun
         share = get_package_share_directory("glintguard_bringup")
         if self.autopilot == "vehicle-sim":
             autopilot, url = "ardupilot", f"udpout:127.0.0.1:{self.port}"
@@ -78,7 +96,8 @@ class Flight:
             PythonLaunchDescriptionSource(f"{share}/launch/glintguard.launch.py"),
             launch_arguments={"mission_file": str(self.mission_file), "autopilot": autopilot,
                               "connection_url": url, "allow_arming": "true",
-                              "namespace": NAMESPACE.strip("/"), "sim_camera": "true", "sun_utc": SUN_UTC}.items())
+                              "namespace": NAMESPACE.strip("/"), "sim_camera": "true", "sun_utc": sun_utc,
+                              "camera_output": self.camera_output}.items())
         bag = ExecuteProcess(cmd=["ros2", "bag", "record", "-s", "mcap", "-o", str(self.bag),
                                   *[full(t) for t in RECORDED]], output="screen")
         return LaunchDescription([*vehicle, suite, bag, ready])
@@ -141,6 +160,15 @@ def listen(scenario: Scenario, timeout_s: float, until=None) -> Listened:
     finally:
         node.destroy_node()
         rclpy.shutdown()
+    return heard
+
+
+def heard_to_the_goal(case, scenario: Scenario) -> Listened:
+    """``listen`` until the goal, failing the test ``case`` if the mission never started or the UAV
+    did not reach the goal."""
+    heard = listen(scenario, ENGAGE_S + scenario.time_limit)
+    case.assertFalse(np.isnan(heard.mission_start), "the bridge never reported commanding")
+    case.assertFalse(np.isnan(heard.goal_wall), "the UAV did not reach the goal")
     return heard
 
 

@@ -19,7 +19,7 @@ AUTOPILOT = os.environ.get("GLINTGUARD_ROS_SITL", "ardupilot")
 
 from glintguard_sim import metrics, sitl  # noqa: E402
 
-from .flight import ENGAGE_S, Flight, listen, rate_hz  # noqa: E402
+from .flight import Flight, assert_clean_exits, heard_to_the_goal, rate_hz  # noqa: E402
 
 if sitl.available()[AUTOPILOT]:
     pytest.skip(f"no {AUTOPILOT} SITL here: {sitl.available()[AUTOPILOT]}", allow_module_level=True)
@@ -34,8 +34,7 @@ def generate_test_description():
 class TestSitlFlight(unittest.TestCase):
     def test_reaches_the_goal_outside_every_true_shadow(self) -> None:
         scenario = FLIGHT.scenario()
-        heard = listen(scenario, ENGAGE_S + scenario.time_limit)
-        self.assertFalse(np.isnan(heard.goal_wall), "the UAV did not reach the goal")
+        heard = heard_to_the_goal(self, scenario)
         traj = heard.trajectory()
         obs = scenario.obstacle_arrays()
         gammas = metrics.true_gammas(traj[:, 1:4], traj[:, 0], obs)
@@ -51,6 +50,6 @@ class TestSitlFlight(unittest.TestCase):
 
 @launch_testing.post_shutdown_test()
 class TestAfterTheFlight(unittest.TestCase):
-    def test_every_process_exited_cleanly(self, proc_info) -> None:
+    def test_every_process_exited_cleanly(self, proc_info, proc_output) -> None:
         FLIGHT.sitl.stop()
-        launch_testing.asserts.assertExitCodes(proc_info, allowable_exit_codes=[0, -2, 130])
+        assert_clean_exits(self, proc_info, proc_output)

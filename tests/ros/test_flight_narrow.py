@@ -13,7 +13,7 @@ launch_testing = pytest.importorskip("launch_testing", reason="launch_testing co
 
 from glintguard_sim import metrics  # noqa: E402
 
-from .flight import ENGAGE_S, Flight, listen  # noqa: E402
+from .flight import ENGAGE_S, Flight, assert_clean_exits, listen  # noqa: E402
 
 FLIGHT = Flight("narrow", seed=1, port=14583)
 LOW_M = 60.0
@@ -62,5 +62,5 @@ class TestNarrowFlight(unittest.TestCase):
 
 @launch_testing.post_shutdown_test()
 class TestAfterTheFlight(unittest.TestCase):
-    def test_every_process_exited_cleanly(self, proc_info) -> None:
-        launch_testing.asserts.assertExitCodes(proc_info, allowable_exit_codes=[0, -2, 130])
+    def test_every_process_exited_cleanly(self, proc_info, proc_output) -> None:
+        assert_clean_exits(self, proc_info, proc_output)

@@ -13,6 +13,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
 import pytest
 
 rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced: make test-ros runs these")
@@ -25,12 +26,16 @@ from rosgraph_msgs.msg import Clock  # noqa: E402
 from dfaa_altitude.core import DfaaNodeConfig  # noqa: E402
 from glintguard_common import node_params, topics  # noqa: E402
 from glintguard_common import ros_convert as rc  # noqa: E402
+from glintguard_common import ros_image as ri  # noqa: E402
+from glintguard_common.camera import PAPER_CAMERA  # noqa: E402
+from glintguard_common.pinhole import Pinhole  # noqa: E402
 from glintguard_common.state import Setpoint, UAVState  # noqa: E402
 from glintguard_msgs.msg import ShadowObstacle, ShadowObstacleArray  # noqa: E402
 from glintguard_sim.scenario import generate  # noqa: E402
 from glintguard_sim.shadow_camera import ShadowCameraConfig  # noqa: E402
 from ifds_planner.core import PlannerNodeConfig  # noqa: E402
 from shadow_predictor.core import PredictorNodeConfig  # noqa: E402
+from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore  # noqa: E402
 from sim_bridge.runtime import BridgeNodeConfig  # noqa: E402
 
 from .graph import Driver, NodeProcess, docs_qos_table, ros2, wait_for  # noqa: E402
@@ -63,6 +68,16 @@ def _mask_of_wrong_size():
     msg = T(topics.OBSERVED_MASK.msgtype)()
     msg.info.width, msg.info.height, msg.info.resolution = 10, 10, 2.0
     msg.data = [0] * 7
+    return msg
+
+
+def _image_of_unknown_encoding():
+    return T(topics.CAMERA_IMAGE.msgtype)(height=2, width=2, encoding="yuv422", step=4, data=bytes(8))
+
+
+def _camera_info_fisheye():
+    msg = ri.pinhole_to_camera_info(Pinhole.from_camera(PAPER_CAMERA, 4), T0, T)
+    msg.distortion_model, msg.d = "equidistant", [0.1, 0.0, 0.0, 0.0]
     return msg
 
 
@@ -114,6 +129,12 @@ CASES = (
          (topics.OBSERVED_MASK,), (topics.ODOM, topics.DIAGNOSTICS),
          ("flip_probability", "abc"), ("rate_hz", "10.0"),
          ((topics.ODOM, _odometry_with_nan, "odometry dropped"),), on_sim_clock=(topics.OBSERVED_MASK,)),
+    Case("shadow_predictor", "shadow_segmenter_node", "shadow_segmenter", SegmenterNodeConfig, (),
+         (topics.OBSERVED_MASK,), (topics.ODOM, topics.CAMERA_INFO, topics.CAMERA_IMAGE),
+         ("pose_timeout_s", "abc"), ("grid_cell_m", "1.0"),
+         ((topics.CAMERA_IMAGE, _image_of_unknown_encoding, "frame dropped"),
+          (topics.CAMERA_INFO, _camera_info_fisheye, "camera info dropped"),
+          (topics.ODOM, _odometry_with_nan, "odometry dropped")), params={"time_offset_s": SUN_UTC - T0}),
     Case("sim_bridge", "sim_bridge_node", "sim_bridge", BridgeNodeConfig, (),
          (topics.ODOM, topics.DIAGNOSTICS), (topics.SETPOINT,),
          ("loop_hz", "abc"), ("loop_hz", "50.0"),
@@ -292,6 +313,39 @@ def test_malformed_and_nan_messages_are_dropped_with_a_warning(running, driver):
         assert wait_for(lambda t=t, n=n: len(outputs[t.name]) > n, 10.0), t.name
     for _, msg in outputs.get(topics.SETPOINT.name, []):
         assert all(math.isfinite(v) for v in (*rc.xyz(msg.position), *rc.xyz(msg.velocity), msg.yaw))
+
+
+def test_the_segmenter_turns_a_frame_into_a_mask_stamped_as_the_frame(running, driver, mission):
+    case, proc, feed, outputs, _ = running
+    if case.name != "shadow_segmenter":  # not an indirect parametrize: that re-creates the module-scoped node
+        pytest.skip("only the segmenter takes camera frames")
+    cam = Pinhole.from_camera(PAPER_CAMERA, 4)
+    info = driver.node.create_publisher(T(topics.CAMERA_INFO.msgtype), _name(topics.CAMERA_INFO),
+                                        _qos(topics.CAMERA_INFO))
+    image = driver.node.create_publisher(T(topics.CAMERA_IMAGE.msgtype), _name(topics.CAMERA_IMAGE),
+                                         _qos(topics.CAMERA_IMAGE))
+    assert wait_for(lambda: image.get_subscription_count() > 0 and info.get_subscription_count() > 0, 10.0)
+    frame = np.full((cam.height, cam.width, 4), 1000, dtype=np.uint16)
+    frame[:, : cam.width // 2] = 300  # the left half of the image (left of the track) in shadow
+    stamps, masks = [], outputs[topics.OBSERVED_MASK.name]
+
+    def send() -> bool:  # a frame at 5 Hz until two masks came back (the node may drop its first while it warms up)
+        stamps.append(feed.now)
+        info.publish(ri.pinhole_to_camera_info(cam, feed.now, T))
+        image.publish(ri.array_to_image(frame, feed.now, T, "16UC4"))
+        return len(masks) >= 2
+    assert wait_for(send, 10.0, period=0.2), proc.log()[-2000:]
+    msg = masks[-1][1]
+    assert round(rc.from_time(msg.header.stamp), 6) in {round(t, 6) for t in stamps}
+    cells = np.asarray(msg.data, dtype=int).reshape(msg.info.height, msg.info.width)
+    core = SegmenterNodeCore(SegmenterNodeConfig(mission_file=str(mission[0]), time_offset_s=SUN_UTC - T0))
+    core.on_camera_info(cam)
+    core.on_pose(stamps[0], np.array(feed.start), 0.0)  # the feed's pose: heading east, at the survey altitude
+    expected = core.on_image(stamps[0], frame).frame
+    assert np.sum(expected == 100) > 50 and np.sum(expected == 0) > 50  # both halves reach the water
+    np.testing.assert_array_equal(cells, expected)
+    driver.node.destroy_publisher(info)
+    driver.node.destroy_publisher(image)
 
 
 def test_sigint_shuts_the_node_down_cleanly(running):

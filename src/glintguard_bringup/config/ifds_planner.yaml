@@ -34,6 +34,7 @@ ifds_planner:
       lookahead_m: [10.0, 20.0, 30.0]
       fallback_speed_scale: 0.5
       hold_fallback_heading: false
+      escape: true
       latch_gamma: 4.0
       compiled: true
       refine_rounds: 0

@@ -5,6 +5,10 @@ ros2 launch glintguard_bringup glintguard.launch.py mission_file:=/data/mission.
     autopilot:=px4 connection_url:=udpin:0.0.0.0:14540 namespace:=uav1 use_sim_time:=false \
     sim_camera:=true sun_utc:=2024-07-15T04:00:00 rviz:=true
 
+camera_output:=image (with sim_camera:=true) renders camera frames instead of perfect masks, and
+the shadow segmenter turns them into the predictor's observed masks; on a real UAV, start
+shadow_segmenter_node on the camera driver's camera/image_raw and camera/camera_info.
+
 Every node reads its YAML from ``config_dir`` (the package's config/ by default). The mission file
 and the vehicle set the few values that differ per flight (glintguard_common.deployment): the map
 origin, the geofence, the take-off altitude and the flight envelope matched to the vehicle's
@@ -24,6 +28,7 @@ from glintguard_common.deployment import node_overrides
 NODES = (("shadow_predictor", "shadow_predictor_node"), ("dfaa_altitude", "dfaa_altitude_node"),
          ("ifds_planner", "ifds_planner_node"), ("sim_bridge", "sim_bridge_node"))
 CAMERA = ("glintguard_sim", "shadow_camera_node", "shadow_camera")
+SEGMENTER = ("shadow_predictor", "shadow_segmenter_node", "shadow_segmenter")
 FLAGS = ("allow_arming", "use_sim_time", "rviz", "sim_camera")
 
 
@@ -44,7 +49,9 @@ def _suite(context) -> list:
     per_node = node_overrides(arg["mission_file"], vehicle)
     per_node["sim_bridge"].update({"connection_url": arg["connection_url"], "bridge.autopilot": autopilot,
                                    "bridge.allow_arming": flag["allow_arming"]})
-    per_node["shadow_predictor"] = {"time_offset_s": _time_offset(arg["sun_utc"])}
+    per_node["shadow_predictor"] = per_node["shadow_segmenter"] = {"time_offset_s": _time_offset(arg["sun_utc"])}
+    images = arg["camera_output"] == "image"
+    per_node["shadow_camera"] = {"output": arg["camera_output"]}
     common = {"use_sim_time": flag["use_sim_time"]}
     mission = {"mission_file": arg["mission_file"]}
     share = get_package_share_directory("glintguard_bringup")
@@ -56,7 +63,7 @@ def _suite(context) -> list:
 
     nodes = [node(pkg, exe, pkg) for pkg, exe in NODES]
     if flag["sim_camera"]:
-        nodes.append(node(*CAMERA))
+        nodes += [node(*CAMERA), node(*SEGMENTER)] if images else [node(*CAMERA)]
     if flag["rviz"]:
         nodes.append(Node(package="rviz2", executable="rviz2", parameters=[common],
                           arguments=["-d", os.path.join(share, "rviz", "glintguard.rviz")]))
@@ -81,6 +88,9 @@ def generate_launch_description() -> LaunchDescription:
                               description="directory with <node>.yaml parameter files"),
         DeclareLaunchArgument("sim_camera", **boolean,
                               description="start the simulated shadow camera on the mission's true shadows"),
+        DeclareLaunchArgument("camera_output", default_value="mask", choices=["mask", "image"],
+                              description="the simulated camera's output: perfect shadow masks, or rendered "
+                                          "frames for the shadow segmenter"),
         DeclareLaunchArgument("sun_utc", default_value="",
                               description="ISO 8601 UTC instant whose sun the predictor uses (default: the clock's)"),
         DeclareLaunchArgument("rviz", **boolean),

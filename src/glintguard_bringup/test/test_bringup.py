@@ -15,15 +15,20 @@ from glintguard_common.params import from_params, load_node_params, to_params
 from glintguard_sim.shadow_camera import ShadowCameraConfig
 from ifds_planner.core import PlannerNodeConfig
 from shadow_predictor.core import PredictorNodeConfig
+from shadow_predictor.segmenter import SegmenterNodeConfig
 from sim_bridge.runtime import BridgeNodeConfig
 
 BRINGUP = Path(__file__).resolve().parents[1]
 SRC = BRINGUP.parent
 CONFIGS = {"ifds_planner": PlannerNodeConfig, "dfaa_altitude": DfaaNodeConfig, "sim_bridge": BridgeNodeConfig,
-           "shadow_predictor": PredictorNodeConfig, "shadow_camera": ShadowCameraConfig}  # node name → config
-# package → (executable, node name): the suite's packages are named for their node, the camera lives in glintguard_sim
-EXECUTABLES = {**{p: (f"{p}_node", p) for p in CONFIGS if p != "shadow_camera"},
-               "glintguard_sim": ("shadow_camera_node", "shadow_camera")}
+           "shadow_predictor": PredictorNodeConfig, "shadow_camera": ShadowCameraConfig,
+           "shadow_segmenter": SegmenterNodeConfig}  # node name → config
+# (package, executable, entry function in node.py): the suite's packages are named for their node; the camera
+# lives in glintguard_sim, the segmenter beside the predictor
+EXECUTABLES = [*[(p, f"{p}_node", "main") for p in ("ifds_planner", "dfaa_altitude", "sim_bridge", "shadow_predictor")],
+               ("glintguard_sim", "shadow_camera_node", "main"),
+               ("shadow_predictor", "shadow_segmenter_node", "main_segmenter")]
+PACKAGES = {pkg for pkg, _, _ in EXECUTABLES}
 
 
 @pytest.mark.parametrize("node, cls", CONFIGS.items())
@@ -54,22 +59,23 @@ def test_parameter_rules():
 
 
 def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
-    for pkg in [*EXECUTABLES, "glintguard_common"]:
+    for pkg in [*PACKAGES, "glintguard_common"]:
         for f in (SRC / pkg / pkg).glob("*.py"):
             imports_rclpy = re.search(r"^\s*(import rclpy|from rclpy)", f.read_text(), re.M)
             assert bool(imports_rclpy) == (f.name == "node.py"), f
-    for pkg, (exe, _) in EXECUTABLES.items():
-        assert f'"{exe} = {pkg}.node:main"' in (SRC / pkg / "setup.py").read_text()
+    for pkg, exe, entry in EXECUTABLES:
+        assert f'"{exe} = {pkg}.node:{entry}"' in (SRC / pkg / "setup.py").read_text()
     launch = (BRINGUP / "launch" / "glintguard.launch.py").read_text()
     tree = ast.parse(launch)
     nodes = next(n.value for n in ast.walk(tree)
                  if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES")
-    camera = next(n.value for n in ast.walk(tree)
-                  if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "CAMERA")
-    launched = {(e.elts[0].value, e.elts[1].value) for e in [*nodes.elts, camera]}
-    assert launched == {(p, exe) for p, (exe, _) in EXECUTABLES.items()}
+    simulated = [next(n.value for n in ast.walk(tree)
+                      if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == name)
+                 for name in ("CAMERA", "SEGMENTER")]
+    launched = {(e.elts[0].value, e.elts[1].value) for e in [*nodes.elts, *simulated]}
+    assert launched == {(p, exe) for p, exe, _ in EXECUTABLES}
     for arg in ("autopilot", "connection_url", "namespace", "use_sim_time", "config_dir", "mission_file",
-                "sim_camera", "vehicle", "sun_utc"):
+                "sim_camera", "camera_output", "vehicle", "sun_utc"):
         assert f'"{arg}"' in launch
 
 
@@ -94,7 +100,7 @@ def test_colcon_builds_the_python_packages_with_ros2_run_entry_points(tmp_path):
                          capture_output=True, text=True, timeout=600)
     assert run.returncode == 0, run.stdout[-3000:] + run.stderr[-3000:]
     install = tmp_path / "install"
-    for pkg, (exe, _) in EXECUTABLES.items():
+    for pkg, exe, _ in EXECUTABLES:
         assert (install / pkg / "lib" / pkg / exe).exists(), pkg  # where `ros2 run` looks
     share = install / "glintguard_bringup" / "share" / "glintguard_bringup"
     assert (share / "launch" / "glintguard.launch.py").exists() and (share / "rviz" / "glintguard.rviz").exists()

@@ -86,6 +86,17 @@ def qos_profile(spec: QosSpec, qos):
         durability=qos.DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local else qos.DurabilityPolicy.VOLATILE)
 
 
+def interrupted(err: BaseException | None) -> bool:
+    """Does ``err`` come from a Ctrl-C? A SIGINT that lands while compiled code runs (numba calls
+    back into Python, e.g. to unpickle a constant) comes out as a SystemError ("returned a result
+    with an exception set") whose cause is the KeyboardInterrupt."""
+    while err is not None:
+        if isinstance(err, KeyboardInterrupt):
+            return True
+        err = err.__cause__ or err.__context__
+    return False
+
+
 def run(make_node, rclpy, args=None) -> None:
     """Init, spin ``make_node()`` until Ctrl-C (SIGINT) or an external shutdown, then destroy it and
     shut down: exit code 0, no traceback. ``rclpy``: the rclpy module."""
@@ -95,10 +106,11 @@ def run(make_node, rclpy, args=None) -> None:
         rclpy.spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
-    except RuntimeError:
-        if rclpy.ok():  # a real error while running
+    except Exception as err:
+        # SIGINT inside a compiled planner or DFAA cycle, or the context shut down by SIGINT while the
+        # executor was taking a message (both seen at a launch's end); anything else is a real error
+        if not (interrupted(err) or (isinstance(err, RuntimeError) and not rclpy.ok())):
             raise
-        # SIGINT shut the context down while the executor was taking a message (seen at a launch's end)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

@@ -3,7 +3,7 @@
 Names are relative (a namespace per UAV), except /diagnostics, which the
 diagnostic aggregator reads. QoS, chosen on purpose:
 
-* telemetry (odometry): sensor data — best effort, volatile, keep last 5: a
+* telemetry (odometry, camera frames): sensor data — best effort, volatile, keep last 5: a
   late sample is worthless, a retransmission only adds latency;
 * commands (setpoint): reliable, volatile, keep last 1: every one counts and
   only the newest matters;
@@ -46,4 +46,7 @@ PATH = Topic("planner/predicted_path", "nav_msgs/msg/Path", REPORT)
 STATUS = Topic("planner/status", "glintguard_msgs/msg/PlannerStatus", REPORT)
 DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", REPORT)
 OBSERVED_MASK = Topic("shadows/observed_mask", "nav_msgs/msg/OccupancyGrid", SENSOR)  # from a camera detector
-ALL = (ODOM, OBSTACLES, MARKERS, ALTITUDE, SETPOINT, PATH, STATUS, DIAGNOSTICS, OBSERVED_MASK)
+CAMERA_IMAGE = Topic("camera/image_raw", "sensor_msgs/msg/Image", SENSOR)
+CAMERA_INFO = Topic("camera/camera_info", "sensor_msgs/msg/CameraInfo", SENSOR)
+ALL = (ODOM, OBSTACLES, MARKERS, ALTITUDE, SETPOINT, PATH, STATUS, DIAGNOSTICS, OBSERVED_MASK, CAMERA_IMAGE,
+       CAMERA_INFO)

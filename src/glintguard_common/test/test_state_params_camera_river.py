@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from glintguard_common import node_params
 from glintguard_common.camera import PAPER_CAMERA, SEQUOIA, Camera
 from glintguard_common.params import from_params, load_node_params, to_params
 from glintguard_common.river import River
@@ -121,3 +122,44 @@ def test_one_point_projects_exactly_as_in_a_batch():
             for name in ("s", "lateral", "tangent", "half_width", "segment"):
                 assert np.array_equal(getattr(one, name), getattr(many, name)[i]), (i, name)
     assert river.project(points[0]).s.shape == () and river.project(points[:1]).tangent.shape == (1, 2)
+
+
+
+def _raised(make) -> BaseException:
+    try:
+        make()
+    except BaseException as err:  # noqa: BLE001 (the test inspects what was raised)
+        return err
+    raise AssertionError("nothing raised")
+
+
+def _raise(kind) -> None:
+    raise kind
+
+
+def _ctrl_c_in_compiled_code() -> None:
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt as ki:  # as numba's dispatcher reports a SIGINT during a compiled call
+        raise SystemError("CPUDispatcher(<function f>) returned a result with an exception set") from ki
+
+
+def _error_while_handling_ctrl_c() -> None:
+    try:
+        raise KeyboardInterrupt
+    except KeyboardInterrupt:
+        raise RuntimeError("context is invalid") from None  # the KeyboardInterrupt stays its __context__
+
+
+def _error_while_handling_another() -> None:
+    try:
+        raise ValueError("first")
+    except ValueError:
+        raise RuntimeError("second")  # noqa: B904 (an implicit __context__ on purpose)
+
+
+@pytest.mark.parametrize("make, expected", [
+    (lambda: _raise(KeyboardInterrupt), True), (_ctrl_c_in_compiled_code, True), (_error_while_handling_ctrl_c, True),
+    (lambda: _raise(ValueError), False), (_error_while_handling_another, False)])
+def test_an_error_counts_as_a_ctrl_c_only_with_a_keyboard_interrupt_in_its_chain(make, expected):
+    assert node_params.interrupted(_raised(make)) is expected

@@ -17,6 +17,7 @@ from glintguard_sim import calibrate, experiments, sitl_campaign
 from glintguard_sim.campaign import default_workers, summary_markdown
 from glintguard_sim.closed_loop import ALGORITHMS, SimConfig, sim_config_from_yaml
 from glintguard_sim.fly import FlyConfig, fly
+from glintguard_sim.image_shadows import PERCEPTIONS
 from glintguard_sim.record import record, replay
 from glintguard_sim.scenario import FAMILIES, generate
 from sim_bridge.serve import serve_vehicle
@@ -51,7 +52,8 @@ def _config(args: argparse.Namespace) -> SimConfig:
     vehicle = "point_mass" if args.command == "fly" else getattr(args, "vehicle", "ardupilot")
     cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0,
                     track_obstacles=getattr(args, "track", False), dfaa=not getattr(args, "no_dfaa", False),
-                    vehicle=vehicle, centre_filter_gain=getattr(args, "centre_filter", 1.0))
+                    vehicle=vehicle, centre_filter_gain=getattr(args, "centre_filter", 1.0),
+                    perception=getattr(args, "perception", "world"))
     if getattr(args, "config_dir", None):
         cfg = sim_config_from_yaml(args.config_dir, cfg)
     if getattr(args, "horizon", None):
@@ -111,6 +113,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--track", action="store_true",
                    help="perceive through the shadow predictor's EKF tracker (estimated motion, not the truth)")
     p.add_argument("--no-dfaa", action="store_true", help="IFDS+MPC at the fixed survey altitude (no DFAA)")
+    p.add_argument("--perception", choices=PERCEPTIONS, default="world",
+                   help="physical family: the shadow predictor observes the whole river's truth (world), the "
+                        "camera footprint's truth (camera) or shadows segmented from rendered frames (image)")
     _centre_filter(p)
     _common(p, 50)
 

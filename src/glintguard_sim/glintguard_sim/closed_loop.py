@@ -38,6 +38,7 @@ from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
 from glintguard_common.vehicle_model import CALIBRATED, VEHICLES, matched_envelope
 from glintguard_sim import metrics
 from glintguard_sim.coverage import WaterRaster, coverage
+from glintguard_sim.image_shadows import PERCEPTIONS, ObservedShadows
 from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import FAMILIES, Scenario
 from glintguard_sim.vehicle import CalibratedVehicle, PointMassVehicle
@@ -71,6 +72,7 @@ class SimConfig:
     compiled_coverage: bool = True  # the coverage's shadow mask by numba (False: numpy, the reference)
     field_gains: tuple[float, float] | None = None  # (χ_∞ [deg], L [m]) instead of CenterlineField's (tuning)
     centre_filter_gain: float = 1.0  # the planner core's α on obstacle centres (CoreConfig; 1: off)
+    perception: str = "world"  # physical family: what the predictor observes (image_shadows.ObservedShadows)
 
     def __post_init__(self) -> None:
         if self.vehicle not in VEHICLES:
@@ -81,6 +83,8 @@ class SimConfig:
             raise ValueError("safety_margin_m and noise_sigma_m must be >= 0")
         if self.camera not in CAMERAS:
             raise ValueError(f"unknown camera {self.camera!r}; choose from {sorted(CAMERAS)}")
+        if self.perception not in PERCEPTIONS:
+            raise ValueError(f"unknown perception {self.perception!r}; choose from {PERCEPTIONS}")
 
     def reference(self) -> SimConfig:
         """The same configuration with every compiled kernel replaced by its numpy reference (the
@@ -246,7 +250,8 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
         if cfg.track_obstacles else None
     predictor = None
     if scenario.world is not None:
-        predictor = ShadowPredictorCore(scenario.world.water, config=PredictorConfig(
+        observed = ObservedShadows(scenario, cfg.perception)
+        predictor = ShadowPredictorCore(observed.grid, config=PredictorConfig(
             tracker=TrackerConfig(dt=PREDICTOR_EVERY * env.dt), horizon_s=cfg.mpc.horizon * env.dt))
     for n in range(1, steps + 1):
         perceived = truth.advanced(s.t)
@@ -258,8 +263,7 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
             perceived = _tracked(tracker, perceived, cfg.mpc.horizon * env.dt)
         if predictor is not None:
             if (n - 1) % PREDICTOR_EVERY == 0:  # the shadow predictor runs at 5 Hz on the observed mask
-                world = scenario.world
-                out = predictor.step(s.t, world.sun, observed=world.observed_mask(s.t))
+                out = predictor.step(s.t, scenario.world.sun, observed=observed.mask(s.t, s.position, s.yaw))
                 seen = ObstacleArrays.from_obstacles(out.obstacles)
                 seen_at = s.t
             perceived = seen.advanced(s.t - seen_at)

@@ -4,9 +4,11 @@
 
 From the mission file's truth and the UAV pose on uav/odom, a timer at rate_hz publishes
 shadows/observed_mask (nav_msgs/OccupancyGrid on the shadow predictor's water grid, −1 outside
-the footprint). The mission clock starts at the stamp of the bridge's first /diagnostics status
-in phase "commanding" from this namespace, or at startup. Until then the shadows stay where they
-are at t = 0. Parameters: glintguard_sim.shadow_camera.ShadowCameraConfig, all read-only.
+the footprint), or with output:=image a rendered frame on camera/image_raw (sensor_msgs/Image,
+16UC4: green, red, red edge, NIR) and its camera/camera_info. The mission clock starts at the
+stamp of the bridge's first /diagnostics status in phase "commanding" from this namespace, or at
+startup. Until then the shadows stay where they are at t = 0. Parameters:
+glintguard_sim.shadow_camera.ShadowCameraConfig, all read-only.
 """
 
 import math
@@ -19,7 +21,9 @@ from rclpy.node import Node
 
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
+from glintguard_common import ros_image as ri
 from glintguard_common.state import UAVState
+from glintguard_sim.render import ImageRenderer
 from glintguard_sim.scenario import Scenario
 from glintguard_sim.shadow_camera import ShadowCamera, ShadowCameraConfig
 
@@ -33,8 +37,10 @@ class ShadowCameraNode(Node):
         self.state: UAVState | None = None
         self.mission_start = self.now() if self.config.clock_start == "startup" else math.nan
         self.bridge_prefix = self.get_namespace().rstrip("/") + "/"
-        self.pub = self.create_publisher(rc.rclpy_types(topics.OBSERVED_MASK.msgtype), topics.OBSERVED_MASK.name,
-                                         node_params.qos_profile(topics.OBSERVED_MASK.qos, qos))
+        self.renderer = ImageRenderer(self.camera) if self.config.output == "image" else None
+        outputs = (topics.CAMERA_IMAGE, topics.CAMERA_INFO) if self.renderer else (topics.OBSERVED_MASK,)
+        self.pubs = {t.name: self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
+                                                   node_params.qos_profile(t.qos, qos)) for t in outputs}
         self.create_subscription(rc.rclpy_types(topics.ODOM.msgtype), topics.ODOM.name, self.on_odom,
                                  node_params.qos_profile(topics.ODOM.qos, qos))
         self.create_subscription(rc.rclpy_types(topics.DIAGNOSTICS.msgtype), topics.DIAGNOSTICS.name,
@@ -66,13 +72,20 @@ class ShadowCameraNode(Node):
             return
         t = 0.0 if math.isnan(self.mission_start) else max(now - self.mission_start, 0.0)
         try:
+            if self.renderer is not None:
+                image, _ = self.renderer.frame(t, s.position, s.yaw)
+                self.pubs[topics.CAMERA_INFO.name].publish(ri.pinhole_to_camera_info(self.renderer.pinhole, now,
+                                                                                     rc.rclpy_types))
+                self.pubs[topics.CAMERA_IMAGE.name].publish(ri.array_to_image(image, now, rc.rclpy_types, "16UC4"))
+                return
             frame = self.camera.frame(t, s.position, s.yaw)
         except ValueError as err:
             self.get_logger().warning(f"no frame: {err}", throttle_duration_sec=5.0)
             return
         if frame is not None:
             grid = self.camera.grid
-            self.pub.publish(rc.mask_to_occupancy(frame, grid.origin, grid.cell, now, rc.rclpy_types))
+            self.pubs[topics.OBSERVED_MASK.name].publish(rc.mask_to_occupancy(frame, grid.origin, grid.cell, now,
+                                                                              rc.rclpy_types))
 
 
 def main(args=None) -> None:

@@ -17,7 +17,7 @@ when a cruising UAV gets there.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from datetime import datetime, timedelta, timezone
+from datetime import UTC, datetime, timedelta, timezone
 from functools import cached_property
 
 import numpy as np
@@ -43,15 +43,21 @@ class PhysicalWorld:
     clouds: tuple[Cloud, ...]
     wind_speed: float = 3.0  # at 10 m, for the glint model [m/s]
     wind_toward_deg: float = 0.0
+    utc: str = ""  # the sun's instant (ISO 8601), when known
 
     def glinted(self, xy: np.ndarray, camera_position: np.ndarray) -> np.ndarray:
         """True where the water seen from ``camera_position`` is high glint (SeaDAS 0.005)."""
         return glint_radiance(xy, camera_position, self.sun, self.wind_speed, self.wind_toward_deg) > GLINT_HIGH
 
     @cached_property
+    def terrain_everywhere(self) -> np.ndarray:
+        """DSM shadow on land and water (static over a mission: the sun moves < 0.3° in a minute)."""
+        return cast_shadows(self.dsm, self.sun).mask.data
+
+    @cached_property
     def terrain(self) -> np.ndarray:
-        """DSM shadow on water (static over a mission: the sun moves < 0.3° in a minute)."""
-        return cast_shadows(self.dsm, self.sun).mask.data & self.water.data
+        """DSM shadow on water."""
+        return self.terrain_everywhere & self.water.data
 
     @cached_property
     def _terrain_tree(self) -> cKDTree | None:
@@ -61,23 +67,19 @@ class PhysicalWorld:
         xs, ys = self.water.centres()
         return cKDTree(np.column_stack((xs[ix], ys[iy])))
 
-    def _cell(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        ij = np.floor((xy - np.asarray(self.water.origin)) / self.water.cell).astype(int)
-        ny, nx = self.water.shape
-        ok = (ij[..., 0] >= 0) & (ij[..., 0] < nx) & (ij[..., 1] >= 0) & (ij[..., 1] < ny)
-        return ok, np.clip(ij[..., 1], 0, ny - 1), np.clip(ij[..., 0], 0, nx - 1)
-
     def on_water(self, xy: np.ndarray) -> np.ndarray:
-        ok, i, j = self._cell(xy)
-        return ok & self.water.data[i, j]
+        return self.water.sample(xy, False)
+
+    def shaded(self, xy: np.ndarray, t: float) -> np.ndarray:
+        """(n, 2) points → True where the ground or water there is in shadow at time t."""
+        shadow = self.water.like(self.terrain_everywhere).sample(xy, False)
+        for cloud in self.clouds:
+            shadow |= Path(cloud.shadow_outline(self.sun, t)).contains_points(xy)
+        return shadow
 
     def in_shadow(self, xy: np.ndarray, t: float) -> np.ndarray:
         """(n, 2) points → True where the water there is in shadow at time t."""
-        ok, i, j = self._cell(xy)
-        shadow = ok & self.terrain[i, j]
-        for cloud in self.clouds:
-            shadow |= Path(cloud.shadow_outline(self.sun, t)).contains_points(xy)
-        return shadow & self.on_water(xy)
+        return self.shaded(xy, t) & self.on_water(xy)
 
     def observed_mask(self, t: float) -> Raster:
         """The whole shadow-on-water raster at time t (what a perfect detector would report)."""
@@ -107,7 +109,7 @@ class PhysicalWorld:
                 "sun": {"azimuth_deg": self.sun.azimuth_deg, "elevation_deg": self.sun.elevation_deg},
                 "clouds": [{"outline0": c.outline.tolist(), "base_height_m": c.base_height_m,
                             "velocity": c.velocity.tolist()} for c in self.clouds],
-                "wind": {"speed_mps": self.wind_speed, "toward_deg": self.wind_toward_deg},
+                "wind": {"speed_mps": self.wind_speed, "toward_deg": self.wind_toward_deg}, "utc": self.utc,
                 "shadow_model": "terrain: the DSM as a bilinear surface, shadowed where it rises above the sun ray "
                                 "(shadow_predictor.shadows.cast_shadows); "
                                 "cloud: outline0 + velocity*t - base_height*tan(zenith) toward the sun; "
@@ -119,7 +121,7 @@ class PhysicalWorld:
         return cls(Raster(np.array(d["water"], dtype=bool), origin, cell), Raster(np.array(d["dsm_m"]), origin, cell),
                    SunPosition(d["sun"]["azimuth_deg"], d["sun"]["elevation_deg"]),
                    tuple(Cloud(np.array(c["outline0"]), c["base_height_m"], np.array(c["velocity"]))
-                         for c in d["clouds"]), d["wind"]["speed_mps"], d["wind"]["toward_deg"])
+                         for c in d["clouds"]), d["wind"]["speed_mps"], d["wind"]["toward_deg"], d.get("utc", ""))
 
 
 def make_world(river: River, rng: np.random.Generator, cruise_speed: float) -> PhysicalWorld:
@@ -152,7 +154,8 @@ def make_world(river: River, rng: np.random.Generator, cruise_speed: float) -> P
         clouds.append(Cloud(blob + shadow_centre - offset[0] - wind * t_ref, h, wind))
     # the surface wind roughens the water for the glint model (toward = the clouds' drift, clockwise from north)
     toward = float(np.degrees(np.arctan2(wind[0], wind[1])) % 360.0)
-    return PhysicalWorld(water, dsm, sun, tuple(clouds), float(np.linalg.norm(wind)), toward)
+    return PhysicalWorld(water, dsm, sun, tuple(clouds), float(np.linalg.norm(wind)), toward,
+                         when.astimezone(UTC).isoformat())
 
 
 def flight_truth(world: PhysicalWorld, positions: np.ndarray, times: np.ndarray) -> tuple[bool, float]:

@@ -9,17 +9,20 @@ The truth is the mission's own: the super-ellipsoids' horizontal sections at t
 (``coverage.shadow_mask``), or the raster world of the ``physical`` family (``in_shadow``).
 Optional defects: each observed cell flipped with ``flip_probability`` (false and missed
 shadow pixels) and whole frames dropped with ``drop_probability``, from a seeded generator.
+With ``output: image`` the node publishes rendered camera frames instead
+(``glintguard_sim.render``), for the shadow segmenter to read.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from matplotlib.path import Path
 
 from glintguard_common.camera import CAMERAS, Camera
 from glintguard_sim.coverage import shadow_mask
+from glintguard_sim.render import RenderConfig
 from glintguard_sim.scenario import Scenario
 from shadow_predictor.core import water_grid
 from shadow_predictor.raster import Raster
@@ -41,6 +44,8 @@ class ShadowCameraConfig:
     seed: int = 0
     pose_timeout_s: float = 0.5  # no frame from an older pose
     clock_start: str = "commanding"  # mission t = 0: the bridge's first "commanding", or "startup"
+    output: str = "mask"  # "mask": a perfect detector's grid; "image": rendered multispectral frames
+    render: RenderConfig = field(default_factory=RenderConfig)  # the frames of output "image"
 
     def __post_init__(self) -> None:
         if self.camera not in CAMERAS:
@@ -51,6 +56,8 @@ class ShadowCameraConfig:
             raise ValueError(f"tilt_rad must lie in [0, π/2), got {self.tilt_rad}")
         if self.rate_hz <= 0 or self.grid_cell_m <= 0 or self.pose_timeout_s <= 0:
             raise ValueError("rate_hz, grid_cell_m and pose_timeout_s must be positive")
+        if self.output not in ("mask", "image"):
+            raise ValueError(f"output must be mask or image, got {self.output!r}")
         if self.clock_start not in ("commanding", "startup"):
             raise ValueError(f"clock_start must be commanding or startup, got {self.clock_start!r}")
 

@@ -11,6 +11,8 @@ import pytest
 from glintguard_sim.campaign import Job, run_seed
 from glintguard_sim.closed_loop import ALGORITHMS, SimConfig
 
+pytestmark = pytest.mark.campaign
+
 STEP_TIMES = ("mean_step_ms", "p95_step_ms")
 
 

@@ -6,11 +6,14 @@ import os
 import signal
 import time
 
+import pytest
 from distributed import Client, LocalCluster
 
 from glintguard_sim.campaign import Job, run_jobs
 from glintguard_sim.cli import main
 from glintguard_sim.closed_loop import SimConfig
+
+pytestmark = pytest.mark.campaign
 
 
 def _without_step_times(rows):

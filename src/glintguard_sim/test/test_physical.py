@@ -31,11 +31,22 @@ def test_cloud_shadows_drift_with_the_wind(scenario):
         assert w.in_shadow(inside, 10.0)[0] and w.distance_to_shadow(c1, 10.0) == 0.0
 
 
+@pytest.mark.campaign
 def test_ifds_mpc_avoids_the_true_shadows_it_never_sees(scenario):
     # perception under test: the ideal vehicle (on this seed the ArduPilot model collides, docs/results.md)
     m = run_episode(scenario, "ifds_mpc", SimConfig(vehicle="point_mass")).metrics()
     assert m["reached_goal"] and not m["collided"]
     assert m["min_obstacle_distance_m"] > 0.0
+
+
+@pytest.mark.campaign
+def test_the_escape_lets_a_cloud_shadow_that_closes_the_channel_pass():
+    """Physical seed 25 (docs/results.md): a cloud shadow drifts across the river onto the bank's tree
+    shadows just as the UAV gets there, and no forward candidate stays feasible; the escape must keep
+    the UAV out of it (the heading fallback flew on at half speed and was caught)."""
+    cfg = SimConfig()
+    m = run_episode(generate("physical", 25, cfg.envelope.cruise_speed), "ifds_mpc", cfg).metrics()
+    assert m["fallback_steps"] > 0 and m["reached_goal"] and not m["collided"]
 
 
 def test_glint_is_not_valid_data(scenario):

@@ -7,6 +7,8 @@ import pytest
 from rosbags.typesys import get_types_from_msg
 
 from glintguard_common import ros_convert as rc
+from glintguard_common import ros_image as ri
+from glintguard_common.pinhole import Pinhole
 from glintguard_common.state import AltitudeCommand, Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
 from glintguard_common.topics import ALL, OBSTACLES, ODOM, SETPOINT
@@ -130,3 +132,42 @@ def test_replay_reproduces_the_setpoints_at_10_hz_collision_free(bags):
         obs, stamp, _ = rc.msg_to_obstacles(recorded[round(row[0], 6)])
         if len(obs):
             assert gamma(row[1:4], obs, t=0.1).min() > 1.0
+
+
+@pytest.mark.parametrize("encoding, dtype, channels", [("mono8", np.uint8, 1), ("mono16", np.uint16, 1),
+                                                         ("bgr8", np.uint8, 3), ("16UC4", np.uint16, 4),
+                                                         ("32FC1", np.float32, 1), ("64FC2", np.float64, 2)])
+def test_images_round_trip_through_cdr(encoding, dtype, channels):
+    rng = np.random.default_rng(3)
+    img = (rng.uniform(0, 200, (7, 5, channels))).astype(dtype)
+    msg = cdr(ri.array_to_image(img, 4.5, T, encoding), "sensor_msgs/msg/Image")
+    assert (msg.height, msg.width, msg.encoding, msg.step) == (7, 5, encoding, 5 * channels * img.itemsize)
+    np.testing.assert_array_equal(ri.image_to_array(msg), img)
+
+
+def test_big_endian_and_padded_rows_are_read_as_written():
+    img = np.arange(12, dtype=np.uint16).reshape(3, 4) * 300
+    rows = [np.concatenate((r.astype(">u2").view(np.uint8), np.zeros(6, np.uint8))) for r in img]  # 6 bytes pad
+    msg = T("sensor_msgs/msg/Image")(height=3, width=4, encoding="mono16", is_bigendian=1, step=14,
+                                     data=np.concatenate(rows))
+    np.testing.assert_array_equal(ri.image_to_array(cdr(msg, "sensor_msgs/msg/Image"))[..., 0], img)
+    msg.data = msg.data[:-10]
+    with pytest.raises(ValueError):
+        ri.image_to_array(msg)
+    with pytest.raises(ValueError):
+        ri.image_to_array(T("sensor_msgs/msg/Image")(height=1, width=1, encoding="yuv422", step=2,
+                                                     data=np.zeros(2, np.uint8)))
+
+
+def test_camera_info_round_trips_to_the_pinhole_with_binning():
+    cam = Pinhole(200, 150, 166.7, 166.6, 99.5, 74.5, (-0.1, 0.01, 0.0, 0.0, 0.0))
+    msg = cdr(ri.pinhole_to_camera_info(cam, 2.0, T), "sensor_msgs/msg/CameraInfo")
+    assert msg.distortion_model == "plumb_bob" and msg.header.frame_id == ri.OPTICAL_FRAME
+    assert ri.camera_info_to_pinhole(msg) == cam
+    msg.binning_x = msg.binning_y = 2  # the published image is half the calibrated one
+    half = ri.camera_info_to_pinhole(msg)
+    assert (half.width, half.height, half.fx, half.cy) == (100, 75, pytest.approx(83.35), pytest.approx(37.25))
+    msg.binning_x = msg.binning_y = 0
+    msg.distortion_model = "equidistant"
+    with pytest.raises(ValueError):
+        ri.camera_info_to_pinhole(msg)

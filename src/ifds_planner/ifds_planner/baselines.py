@@ -124,9 +124,10 @@ class IFDSConfig:
 
 def ifds_only_planner(field: CenterlineField, envelope: FlightEnvelope,
                       config: IFDSConfig | None = None) -> IfdsMpcPlanner:
-    """Reactive IFDS: fixed ρ, σ, natural side, one-step window, no optimisation."""
+    """Reactive IFDS: fixed ρ, σ, natural side, one-step window, no optimisation, and the heading
+    fallback (the escape manoeuvre is a receding-horizon search: not reactive)."""
     config = config or IFDSConfig()
-    mpc = replace(MPCConfig(), horizon=1, rho=config.rho, sigma=config.sigma)
+    mpc = replace(MPCConfig(), horizon=1, rho=config.rho, sigma=config.sigma, escape=False)
     planner = IfdsMpcPlanner(field, envelope, mpc, optimise=False)
     planner.name = "ifds"
     return planner

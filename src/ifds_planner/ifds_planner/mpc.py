@@ -21,15 +21,18 @@ method over per-obstacle ρ_k, σ_k and the speed scale (``ifds_planner.refine``
 cost but not the flown smoothness S (dense seeds 100–109, the 30°/50 m field: S 3.29–3.39 against 3.16
 grid-only, docs/results.md), so the grid alone flies.
 
-Fallback when every candidate is infeasible: ``fallback_speed_scale`` · V0
-(absolute: scaling the current speed instead halved it at every fallback cycle
-and stopped a lagging real vehicle in front of the shadow) along the
-best-clearance heading, the first-step direction of the
-candidate with the largest min Γ over the window, re-chosen every cycle;
-reported in the status. ``hold_fallback_heading`` instead holds the heading
-chosen when the fallback began until a feasible candidate exists again. It
-stops perception noise from spinning the vehicle (dense, σ = 3 m: mean S 12.8
-instead of 51) but costs safety (success 86 % instead of 98 %), so it is off.
+Fallback when every candidate is infeasible: the escape manoeuvre (``ifds_planner.escape``):
+constant commands in every direction and from a crawl to the top speed, rolled out for 5 s, the one
+that keeps the most clearance from the predicted shadows and then makes the most progress. It is
+what lets the UAV turn back from, or outrun, a cloud shadow that closes the channel (physical
+family: 98 % instead of 90 %, docs/results.md). With ``escape`` off, the older fallback:
+``fallback_speed_scale`` · V0 (absolute: scaling the current speed instead halved it at every
+fallback cycle and stopped a lagging real vehicle in front of the shadow) along the best-clearance
+heading, the first-step direction of the candidate with the largest min Γ over the window,
+re-chosen every cycle; ``hold_fallback_heading`` holds the heading chosen when that fallback began
+until a feasible candidate exists again (dense, σ = 3 m: mean S 12.8 instead of 51, but success
+86 % instead of 98 %). The reactive IFDS-only baseline keeps that older fallback: the escape is a
+receding-horizon search of its own.
 """
 
 from __future__ import annotations
@@ -51,8 +54,9 @@ from ifds_planner.critics import (
     TerminalCritic,
     TrackingCritic,
 )
+from ifds_planner.escape import Escape
 from ifds_planner.ifds import modulate
-from ifds_planner.plan import PlannerStatus, PlanResult, steer_velocity
+from ifds_planner.plan import PlannerStatus, PlanResult, predicted_step
 from ifds_planner.reference import Altitude, CenterlineField
 from ifds_planner.refine import refine
 
@@ -81,8 +85,9 @@ class MPCConfig:
     w_lookahead: float = 2.0  # terminal: per look-ahead point inside an obstacle
     w_switch: float = 2.0  # terminal: per parameter changed since the last cycle (tuned)
     lookahead_m: tuple[float, ...] = (10.0, 20.0, 30.0)
-    fallback_speed_scale: float = 0.5
-    hold_fallback_heading: bool = False  # True: hold the fallback's first heading (see module doc)
+    fallback_speed_scale: float = 0.5  # the heading fallback's speed (escape off)
+    hold_fallback_heading: bool = False  # True: hold the heading fallback's first heading (see module doc)
+    escape: bool = True  # the fallback is the escape manoeuvre (see module doc); False: the heading fallback
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
     compiled: bool = True  # the numba cycle (ifds_planner.kernel); False: the numpy reference below
     refine_rounds: int = 0  # CEM rounds around the grid's winner (ifds_planner.refine); 0: the grid only
@@ -148,6 +153,7 @@ class IfdsMpcPlanner:
         self._grid = np.array(list(itertools.product([c.rho * r for r in c.rho_scales], c.sigma_values,
                                                      c.speed_scales)))
         self._kernel = CompiledCycle(self) if c.compiled else None
+        self._escape = Escape(envelope)
         self._grids: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None
@@ -159,6 +165,7 @@ class IfdsMpcPlanner:
         self._sides.clear()
         self._last = None
         self._fallback_dir = None
+        self._escape.reset()
         self._rng = np.random.default_rng(REFINE_SEED)
         self._refined = None
 
@@ -229,11 +236,7 @@ class IfdsMpcPlanner:
             u = self.field(p, altitude=altitude, projection=proj) * params["speed"][:, None]
             ubar, _ = modulate(p, u, obs, centers[i], axes[i], params["rho"], params["sigma"],
                                params["theta"], speed)
-            v = steer_velocity(v, ubar, env.max_turn_rate * dt, env.min_flight_path_angle,
-                               env.max_flight_path_angle, env.max_acceleration * dt)
-            # the modulation deflects vertically too (away from an obstacle's centre): never out of the band
-            v[:, 2] = np.clip(v[:, 2], np.minimum((env.min_altitude - p[:, 2]) / dt, 0.0),
-                              np.maximum((env.max_altitude - p[:, 2]) / dt, 0.0))
+            v = predicted_step(v, ubar, p, env)  # the modulation deflects vertically too: kept in the band
             p = p + v * dt
             proj = river.project(p, near=proj.segment)
             ref[:, i], pos[:, i + 1], vel[:, i + 1] = u, p, v
@@ -311,6 +314,9 @@ class IfdsMpcPlanner:
                                  "speed": float(cand["speed"][0])}
         if feasible:
             self._fallback_dir = None
+            self._escape.reset()
+        elif c.escape:
+            vel, path = self._escape.plan(state, obs, self.field(state.position[None], altitude=altitude)[0])
         else:  # fallback_speed_scale·V0, not of the current speed: repeated fallbacks must not stop the UAV
             if self._fallback_dir is None or not self.config.hold_fallback_heading:
                 self._fallback_dir = vel / max(float(np.linalg.norm(vel)), 1e-9)

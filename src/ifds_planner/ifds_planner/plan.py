@@ -7,7 +7,7 @@ from typing import Protocol
 
 import numpy as np
 
-from glintguard_common.state import Setpoint, UAVState, arctan2
+from glintguard_common.state import FlightEnvelope, Setpoint, UAVState, arctan2
 from glintguard_common.superellipsoid import ObstacleArrays
 from ifds_planner.reference import Altitude
 
@@ -65,3 +65,16 @@ def steer_velocity(velocity: np.ndarray, desired: np.ndarray, max_heading_step: 
     out[..., 1] = ch * np.sin(psi)
     out[..., 2] = speed * np.sin(th)
     return out
+
+
+def predicted_step(velocity: np.ndarray, desired: np.ndarray, position: np.ndarray, env: FlightEnvelope
+                   ) -> np.ndarray:
+    """The planners' vehicle model for one ΔT: ``steer_velocity`` within the envelope's limits, then the
+    vertical speed clipped so that the step never leaves the altitude band (a deflection of the
+    modulated field or a command may point out of it) and, from outside it, never goes further out."""
+    v = steer_velocity(velocity, desired, env.max_turn_rate * env.dt, env.min_flight_path_angle,
+                       env.max_flight_path_angle, env.max_acceleration * env.dt)
+    z = position[..., 2]
+    v[..., 2] = np.clip(v[..., 2], np.minimum((env.min_altitude - z) / env.dt, 0.0),
+                        np.maximum((env.max_altitude - z) / env.dt, 0.0))
+    return v

@@ -61,14 +61,19 @@ def test_mpc_picks_the_cheapest_feasible_candidate(straight_river):
     assert np.isfinite(cost[best]) and np.all(cost[np.isfinite(cost)] >= cost[best])
 
 
-def test_all_infeasible_gives_the_fallback(straight_river):
-    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
-    # a wall across the river rushing at the UAV: nothing escapes it within the window
+@pytest.mark.parametrize("escape", [True, False])
+def test_all_infeasible_gives_the_fallback(straight_river, escape):
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV, MPCConfig(escape=escape))
+    # a wall across the river rushing at the UAV faster than its top speed: nothing escapes it
     wall = SuperEllipsoid(center=[112.0, 0.0, 80.0], semi_axes=[3.0, 400.0, 200.0], velocity=[-15.0, 0, 0])
     result = planner.plan(state(), ObstacleArrays.from_obstacles([wall]))
     assert result.status.fallback_active and not result.status.feasible and result.status.mode == "fallback"
-    assert np.all(np.isfinite(result.setpoint.velocity))
-    assert np.linalg.norm(result.setpoint.velocity) <= 0.5 * 10.0 + 1e-9
+    assert np.all(np.isfinite(result.setpoint.velocity)) and np.all(np.isfinite(result.predicted_path))
+    speed = np.linalg.norm(result.setpoint.velocity)
+    if escape:  # one step of the vehicle model: the speed changes by at most a_max·ΔT
+        assert abs(speed - 10.0) <= ENV.max_acceleration * ENV.dt + 1e-9
+    else:
+        assert speed <= 0.5 * 10.0 + 1e-9
 
 
 def test_no_obstacles_tracks_the_river(straight_river):
@@ -172,7 +177,8 @@ def test_random_initial_path_meets_eq_3_6(goal):
 
 
 def test_fallback_can_hold_its_heading_while_infeasible(straight_river):
-    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV, MPCConfig(hold_fallback_heading=True))
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV,
+                             MPCConfig(escape=False, hold_fallback_heading=True))
     first = None
     for k, y in enumerate((0.0, 3.0, -3.0)):  # the wall jitters sideways, as under perception noise
         wall = SuperEllipsoid(center=[112.0, y, 80.0], semi_axes=[3.0, 400.0, 200.0], velocity=[-15.0, 0, 0])

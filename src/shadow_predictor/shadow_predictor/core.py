@@ -57,6 +57,7 @@ class ShadowPredictorCore:
         self.config = config or PredictorConfig()
         self.tracker = ShadowTracker(self.config.tracker)
         self._terrain: tuple[SunPosition, ShadowField] | None = None
+        self._fits: dict[bytes, list[tuple]] = {}  # the last cycle's ellipses by component
 
     def _terrain_shadow(self, sun: SunPosition) -> ShadowField | None:
         if self.dsm is None:
@@ -78,7 +79,7 @@ class ShadowPredictorCore:
         shadow = shadows_on_water(self.water, *sources.values())
         if shadow.night:
             return PredictorOutput(t, [], True, shadow)
-        detections = extract_obstacles(shadow.mask, self.config.extraction)
+        detections = extract_obstacles(shadow.mask, self.config.extraction, cache=self._fits)
         kinds = classify({k: shadows_on_water(self.water, v).mask for k, v in sources.items()}, detections)
         self.tracker.step(detections, kinds)
         return PredictorOutput(t, self.tracker.predicted_tracks(self.config.horizon_s), False, shadow)

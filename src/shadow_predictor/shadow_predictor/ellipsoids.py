@@ -64,23 +64,36 @@ def _ellipses(points: np.ndarray, cell: float, cfg: ExtractionConfig, depth: int
     return [(centre, axes, yaw)]
 
 
-def extract_obstacles(mask: Raster, config: ExtractionConfig | None = None, first_id: int = 0
-                      ) -> list[SuperEllipsoid]:
-    """Super-ellipsoids (λ = 1, p = q = 1) covering the shadow cells of ``mask``."""
+def extract_obstacles(mask: Raster, config: ExtractionConfig | None = None, first_id: int = 0,
+                      cache: dict[bytes, list[tuple]] | None = None) -> list[SuperEllipsoid]:
+    """Super-ellipsoids (λ = 1, p = q = 1) covering the shadow cells of ``mask``.
+
+    ``cache``: the ellipses of each component by its exact cell set, from the previous call; the
+    components found again (static terrain shadows) are not fitted again, and it is left holding
+    this call's components only. The result is the same with or without it."""
     cfg = config or ExtractionConfig()
     data = np.asarray(mask.data, dtype=bool)
-    labels, n = ndimage.label(data, structure=np.ones((3, 3)))
+    labels, _ = ndimage.label(data, structure=np.ones((3, 3)))
     xs, ys = mask.centres()
     out: list[SuperEllipsoid] = []
-    for k in range(1, n + 1):
-        iy, ix = np.nonzero(labels == k)
+    seen: dict[bytes, list[tuple]] = {}
+    for k, found in enumerate(ndimage.find_objects(labels), start=1):
+        iy, ix = np.nonzero(labels[found] == k)
         if len(iy) * mask.cell**2 < cfg.min_area_m2:
             continue
-        points = np.column_stack((xs[ix], ys[iy]))
-        for centre, axes, yaw in _ellipses(points, mask.cell, cfg, 0):
+        iy, ix = iy + found[0].start, ix + found[1].start
+        key = iy.astype(np.int32).tobytes() + ix.astype(np.int32).tobytes()
+        fitted = cache.get(key) if cache is not None else None
+        if fitted is None:
+            fitted = _ellipses(np.column_stack((xs[ix], ys[iy])), mask.cell, cfg, 0)
+        seen[key] = fitted
+        for centre, axes, yaw in fitted:
             out.append(SuperEllipsoid(center=[centre[0], centre[1], cfg.z_center_m],
                                       semi_axes=[axes[0], axes[1], cfg.z_semi_axis_m],
                                       exponents=[1.0, 1.0, 2.0], yaw=yaw, obstacle_id=first_id + len(out)))
+    if cache is not None:
+        cache.clear()
+        cache.update(seen)
     return out
 
 

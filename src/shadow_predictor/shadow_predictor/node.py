@@ -1,10 +1,15 @@
-"""ROS 2 glue of the shadow predictor (the only rclpy import of shadow_predictor).
+"""ROS 2 glue of the shadow predictor and the shadow segmenter (the only rclpy import of shadow_predictor).
 
-A timer at rate_hz: the sun for the node's clock (+ time_offset_s) at the
-site, terrain shadows from the DSM, the latest observed mask from
-shadows/observed_mask (an OccupancyGrid on the water grid) → tracked
-obstacles on shadows/obstacles and RViz markers on shadows/markers (both
-transient local). Parameters: shadow_predictor.core.PredictorNodeConfig.
+shadow_predictor_node: a timer at rate_hz: the sun for the node's clock (+ time_offset_s) at
+the site, terrain shadows from the DSM, the latest observed mask from shadows/observed_mask (an
+OccupancyGrid on the water grid) → tracked obstacles on shadows/obstacles and RViz markers on
+shadows/markers (both transient local). Parameters: shadow_predictor.core.PredictorNodeConfig.
+
+shadow_segmenter_node: each frame on camera/image_raw (sensor_msgs/Image), with the newest
+camera/camera_info and the newest pose on uav/odom, becomes an observed mask on
+shadows/observed_mask, stamped as the frame. A frame without camera info or a recent pose, or
+that cannot be read, is dropped with a warning. Parameters:
+shadow_predictor.segmenter.SegmenterNodeConfig, all read-only.
 """
 
 from datetime import UTC, datetime
@@ -18,9 +23,11 @@ from rclpy.node import Node
 
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
+from glintguard_common import ros_image as ri
 from glintguard_common.superellipsoid import ObstacleArrays
 from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
 from shadow_predictor.raster import Raster
+from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore
 from shadow_predictor.sun import sun_position
 
 
@@ -72,5 +79,46 @@ class ShadowPredictorNode(Node):
                                       throttle_duration_sec=30.0)
 
 
+class ShadowSegmenterNode(Node):
+    def __init__(self) -> None:
+        super().__init__("shadow_segmenter")
+        self.config = node_params.declare(self, SegmenterNodeConfig(), ParameterDescriptor, FloatingPointRange,
+                                          IntegerRange, rclpy.Parameter.Type)
+        self.core = SegmenterNodeCore(self.config)
+        self.pub = self.create_publisher(rc.rclpy_types(topics.OBSERVED_MASK.msgtype), topics.OBSERVED_MASK.name,
+                                         node_params.qos_profile(topics.OBSERVED_MASK.qos, qos))
+        for topic, callback in ((topics.ODOM, self.on_odom), (topics.CAMERA_INFO, self.on_info),
+                                (topics.CAMERA_IMAGE, self.on_image)):
+            self.create_subscription(rc.rclpy_types(topic.msgtype), topic.name, callback,
+                                     node_params.qos_profile(topic.qos, qos))
+
+    def on_odom(self, msg) -> None:
+        try:
+            s = rc.odometry_to_state(msg)
+            self.core.on_pose(s.t, s.position, s.yaw)
+        except ValueError as err:
+            self.get_logger().warning(f"odometry dropped: {err}", throttle_duration_sec=1.0)
+
+    def on_info(self, msg) -> None:
+        try:
+            self.core.on_camera_info(ri.camera_info_to_pinhole(msg))
+        except ValueError as err:
+            self.get_logger().warning(f"camera info dropped: {err}", throttle_duration_sec=5.0)
+
+    def on_image(self, msg) -> None:
+        t = rc.from_time(msg.header.stamp)
+        try:
+            frame = self.core.on_image(t, ri.image_to_array(msg)).frame
+        except ValueError as err:
+            self.get_logger().warning(f"frame dropped: {err}", throttle_duration_sec=5.0)
+            return
+        grid = self.core.core.water
+        self.pub.publish(rc.mask_to_occupancy(frame, grid.origin, grid.cell, t, rc.rclpy_types))
+
+
 def main(args=None) -> None:
     node_params.run(ShadowPredictorNode, rclpy, args)
+
+
+def main_segmenter(args=None) -> None:
+    node_params.run(ShadowSegmenterNode, rclpy, args)

@@ -33,6 +33,18 @@ class Raster:
         return (self.origin[0] + (np.arange(nx) + 0.5) * self.cell,
                 self.origin[1] + (np.arange(ny) + 0.5) * self.cell)
 
+    def cell_index(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Points (..., 2) → (inside the raster, row, column) of the cells holding them (clipped)."""
+        ij = np.floor((np.asarray(xy, dtype=float) - np.asarray(self.origin)) / self.cell).astype(int)
+        ny, nx = self.shape
+        ok = (ij[..., 0] >= 0) & (ij[..., 0] < nx) & (ij[..., 1] >= 0) & (ij[..., 1] < ny)
+        return ok, np.clip(ij[..., 1], 0, ny - 1), np.clip(ij[..., 0], 0, nx - 1)
+
+    def sample(self, xy: np.ndarray, fill=0) -> np.ndarray:
+        """The values of the cells holding points (..., 2); ``fill`` outside the raster."""
+        ok, i, j = self.cell_index(xy)
+        return np.where(ok, self.data[i, j], fill)
+
     def like(self, data: np.ndarray) -> Raster:
         if np.shape(data) != self.shape:
             raise ValueError(f"shape {np.shape(data)} does not match the raster's {self.shape}")

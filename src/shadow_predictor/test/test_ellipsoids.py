@@ -48,3 +48,16 @@ def test_empty_and_all_shadow_masks():
     full = grid.like(np.ones((60, 80), dtype=bool))
     obstacles = extract_obstacles(full)
     assert obstacles and coverage_and_area(full, obstacles)[0] >= 0.95
+
+
+def test_the_component_cache_changes_nothing_and_holds_only_the_last_frame():
+    grid = Raster(np.zeros((60, 80)), (0.0, 0.0), 2.0)
+    static = ellipse_mask(grid, (40.0, 30.0), 20.0, 6.0, 0.4) | ellipse_mask(grid, (120.0, 80.0), 10.0, 9.0, 0.0)
+    cache: dict = {}
+    for shift in (0.0, 0.0, 6.0, 12.0):  # a moving blob beside the static ones
+        mask = grid.like(static | ellipse_mask(grid, (90.0 + shift, 30.0), 8.0, 5.0, 1.0))
+        fresh = extract_obstacles(mask)
+        cached = extract_obstacles(mask, cache=cache)
+        assert [(o.center.tolist(), o.semi_axes.tolist(), o.yaw) for o in cached] == \
+               [(o.center.tolist(), o.semi_axes.tolist(), o.yaw) for o in fresh]
+        assert len(cache) == 3  # this frame's components, nothing older

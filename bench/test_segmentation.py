@@ -1,0 +1,29 @@
+"""Camera frames: rendering one (glintguard_sim.render) and segmenting it into an observed mask
+(shadow_predictor.segmentation), the paper camera binned by 4 (200 × 150 px, 4 bands) at 100 m over a
+physical-family world. Both run every frame, at 5 Hz."""
+
+import pytest
+
+from glintguard_sim.image_shadows import ImagePerception, centreline_poses
+from glintguard_sim.scenario import generate
+
+
+@pytest.fixture(scope="module")
+def scene():
+    perception = ImagePerception(generate("physical", 102))
+    t, position, yaw = centreline_poses(perception.camera.scenario, 100.0, 10.0)[15]
+    return perception, t, position, yaw
+
+
+def test_render_a_frame(benchmark, scene):
+    perception, t, position, yaw = scene
+    image, _ = benchmark(perception.renderer.frame, t, position, yaw)
+    assert image.shape == (150, 200, 4)
+
+
+def test_segment_a_frame(benchmark, scene):
+    perception, t, position, yaw = scene
+    image, _ = perception.renderer.frame(t, position, yaw)
+    r = perception.renderer
+    seg = benchmark(perception.core.step, image, r.pinhole, position, yaw, r.sun)
+    assert (seg.frame == 100).any()

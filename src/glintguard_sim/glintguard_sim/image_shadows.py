@@ -1,0 +1,108 @@
+"""Shadows seen through rendered camera images: the renderer and the image segmentation core in one
+loop (ROS-free), and their score against the truth.
+
+``ImagePerception.frame`` renders the scenario from a pose (``glintguard_sim.render``) and
+segments it (``shadow_predictor.segmentation``) into an observed mask on the shadow predictor's
+water grid, as the shadow_camera node (output ``image``) and the shadow_segmenter node do
+through ROS. ``survey_iou`` flies the river's centreline and scores every frame's known water
+cells against the truth at their centres: IoU = |seen ∩ true| / |seen ∪ true|.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from glintguard_sim.render import ImageRenderer, RenderConfig
+from glintguard_sim.scenario import Scenario
+from glintguard_sim.shadow_camera import ShadowCamera, ShadowCameraConfig
+from shadow_predictor.raster import Raster
+from shadow_predictor.segmentation import SHADOW, ImageShadowCore, Segmentation, SegmentationConfig
+
+PERCEPTIONS = ("world", "camera", "image")
+
+
+class ImagePerception:
+    def __init__(self, scenario: Scenario, render: RenderConfig | None = None) -> None:
+        self.camera = ShadowCamera(scenario, ShadowCameraConfig(output="image", render=render or RenderConfig()))
+        self.renderer = ImageRenderer(self.camera)
+        wind_speed, wind_toward = self.renderer.wind
+        self.core = ImageShadowCore(self.camera.grid, SegmentationConfig(
+            wind_speed_mps=wind_speed, wind_toward_deg=wind_toward, tilt_rad=self.camera.config.tilt_rad))
+
+    def frame(self, t: float, position: np.ndarray, yaw: float) -> Segmentation:
+        image, _ = self.renderer.frame(t, position, yaw)
+        return self.core.step(image, self.renderer.pinhole, position, yaw, self.renderer.sun)
+
+
+class ObservedShadows:
+    """What the physical family's shadow predictor observes each cycle (``SimConfig.perception``):
+
+    * ``world``: the whole river's true shadow raster (``PhysicalWorld.observed_mask``);
+    * ``camera``: the camera footprint's truth, a perfect detector (``ShadowCamera.frame``);
+    * ``image``: the shadows segmented from the rendered frame (``ImagePerception``).
+    """
+
+    def __init__(self, scenario: Scenario, perception: str) -> None:
+        if perception not in PERCEPTIONS:
+            raise ValueError(f"unknown perception {perception!r}; choose from {PERCEPTIONS}")
+        if scenario.world is None:
+            raise ValueError("observed shadows need the physical family's world")
+        self.scenario, self.perception = scenario, perception
+        self.images = ImagePerception(scenario) if perception == "image" else None
+        self.camera = self.images.camera if self.images else ShadowCamera(scenario, ShadowCameraConfig())
+        self.grid = scenario.world.water if perception == "world" else self.camera.grid
+
+    def mask(self, t: float, position: np.ndarray, yaw: float) -> Raster:
+        if self.perception == "world":
+            return self.scenario.world.observed_mask(t)
+        frame = self.images.frame(t, position, yaw).frame if self.images else self.camera.frame(t, position, yaw)
+        return self.grid.like(frame == SHADOW)
+
+
+@dataclass
+class Score:
+    intersection: int = 0
+    union: int = 0
+    known: int = 0  # water cells seen
+    true_known: int = 0  # of them truly in shadow
+
+    @property
+    def iou(self) -> float:
+        return self.intersection / self.union if self.union else 1.0
+
+    def add(self, frame: np.ndarray, truth: np.ndarray) -> None:
+        """``frame`` (int8) and ``truth`` (bool) over the same cells."""
+        known = frame >= 0
+        seen, true = frame[known] == SHADOW, truth[known]
+        self.intersection += int(np.sum(seen & true))
+        self.union += int(np.sum(seen | true))
+        self.known += int(known.sum())
+        self.true_known += int(true.sum())
+
+
+def centreline_poses(scenario: Scenario, altitude: float, step_m: float,
+                     speed: float = 10.0) -> list[tuple[float, np.ndarray, float]]:
+    """(t, position, yaw) every ``step_m`` along the centreline at ``speed``, heading down the river."""
+    river, out = scenario.river, []
+    for s in np.arange(0.0, river.length, step_m):
+        ahead = river.point_at(min(s + 1.0, river.length)) - river.point_at(max(s - 1.0, 0.0))
+        p = river.point_at(s)
+        out.append((s / speed, np.array([p[0], p[1], altitude]), float(np.arctan2(ahead[1], ahead[0]))))
+    return out
+
+
+def survey_iou(scenario: Scenario, render: RenderConfig | None = None, altitude: float = 100.0,
+               step_m: float = 10.0) -> Score:
+    """The score of every frame along the centreline (the water cells each frame knows)."""
+    perception = ImagePerception(scenario, render)
+    xs, ys = perception.camera.grid.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    centres = np.column_stack((gx.ravel(), gy.ravel()))
+    score = Score()
+    for t, position, yaw in centreline_poses(scenario, altitude, step_m):
+        frame = perception.frame(t, position, yaw).frame.ravel()
+        known = frame >= 0
+        score.add(frame[known], perception.camera.truth(centres[known], t))
+    return score

@@ -1,0 +1,47 @@
+"""Rendered camera images of the physical world and the shadows segmented from them, against the truth."""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from glintguard_sim.image_shadows import ImagePerception, centreline_poses, survey_iou
+from glintguard_sim.render import FULL_SCALE_DN, RenderConfig
+from glintguard_sim.scenario import generate
+
+SEED = 130  # the segmentation was tuned on physical seeds 0–9 and reported on 100–119
+# a frame every 10 m at 10 m/s (1 s), as in the report: the camera gives 5 per second, and the sunlit
+# level the segmenter learns across frames lags a fast change of the light beyond that (2 s: IoU 0.51
+# under the thin cloud of 60 % on this seed)
+
+
+@pytest.fixture(scope="module")
+def scenario():
+    return generate("physical", SEED)
+
+
+def test_a_rendered_frame_is_darker_in_shadow_in_every_band_and_brighter_in_glint(scenario):
+    renderer = ImagePerception(scenario).renderer
+    frames = [renderer.frame(t, p, yaw) for t, p, yaw in centreline_poses(scenario, 100.0, 50.0)]
+    image = np.concatenate([f[0].reshape(-1, 4) for f in frames]).astype(float)
+    truth = np.concatenate([f[1].ravel() for f in frames])
+    assert image.max() <= FULL_SCALE_DN and truth.mean() > 0.01
+    lit = ~truth & (image < FULL_SCALE_DN).all(axis=1)
+    ratio = np.median(image[truth], axis=0) / np.median(image[lit], axis=0)
+    assert np.all(ratio < 0.7), ratio  # only the skylight is left in a shadow
+    assert np.any(image == FULL_SCALE_DN)  # the sun's glint saturates somewhere along the river
+
+
+@pytest.mark.parametrize("render", [RenderConfig(seed=SEED),
+                                    RenderConfig(illumination_drop=0.6, illumination_gradient=0.3, seed=SEED),
+                                    RenderConfig(read_noise_dn=12.0, texture=0.12, seed=SEED)],
+                         ids=["default", "thin cloud 60 % and a ±30 % gradient", "3x noise"])
+def test_shadows_segmented_from_rendered_images_overlap_the_truth(scenario, render):
+    score = survey_iou(scenario, render, altitude=100.0, step_m=10.0)
+    assert score.true_known > 500  # frames that see shadow, not an empty river
+    assert score.iou >= 0.8, score
+
+
+def test_at_dfaa_s_40_m_floor_the_score_holds(scenario):
+    score = survey_iou(scenario, replace(RenderConfig(), seed=SEED), altitude=40.0, step_m=10.0)
+    assert score.iou >= 0.8, score

@@ -1,0 +1,133 @@
+"""Image shadow segmentation on synthetic frames whose shadow is a known disc on the water."""
+
+import numpy as np
+import pytest
+
+from glintguard_common.pinhole import Pinhole, cos4_falloff, water_points
+from glintguard_common.river import River
+from shadow_predictor.glint import glint_radiance
+from shadow_predictor.raster import Raster
+from shadow_predictor.segmentation import FREE, SHADOW, ImageShadowCore, SegmentationConfig
+from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore
+from shadow_predictor.sun import SunPosition
+
+CAM = Pinhole(80, 60, 60.0, 60.0, 39.5, 29.5)  # 0.67 m pixels at 40 m: 9 to a 2 m cell
+POSE = (np.array([0.0, 0.0, 40.0]), 0.3)
+LOW_SUN = SunPosition(180.0, 30.0)  # its glint lies 60° off nadir, outside the image
+HIGH_SUN = SunPosition(200.0, 80.0)
+WATER = Raster(np.ones((50, 50), dtype=bool), (-50.0, -50.0), 2.0)
+CENTRE, RADIUS = np.array([5.0, -3.0]), 8.0
+GLINT_DN = 250_000.0
+
+
+def _ground() -> np.ndarray:
+    return water_points(CAM.pixel_rays(), *POSE)[0]
+
+
+def frame_of(light: float = 1.0, gradient: float = 0.0, shadow: bool = True, noise: float = 0.02,
+             sun: SunPosition | None = None, seed: int = 0) -> np.ndarray:
+    """4 bands: sunlit water 1000 DN × light, 40 % of it in the disc's shadow, a linear gradient of the
+    light across the image, cos⁴ vignetting, multiplicative noise; with ``sun``, glint outside the
+    shadow: GLINT_DN × Cox–Munk's L_GN (+25 % at the moderate flag, saturated near the specular point)."""
+    xy = _ground()
+    u = np.linspace(-1, 1, CAM.width)[None, :]
+    dn = 1000.0 * light * (1 + gradient * u) * cos4_falloff(CAM.pixel_rays())
+    inside = np.linalg.norm(xy - CENTRE, axis=-1) < RADIUS
+    if shadow:
+        dn = np.where(inside, 0.4 * dn, dn)
+    if sun is not None:
+        dn = np.where(inside, dn, dn + GLINT_DN * glint_radiance(xy, POSE[0], sun, 3.0))
+    bands = dn[..., None] * np.array([1.0, 0.8, 0.5, 0.3])
+    bands *= np.exp(noise * np.random.default_rng(seed).standard_normal(bands.shape))
+    return np.clip(bands, 1, 4095)
+
+
+def true_cells() -> np.ndarray:
+    xs, ys = WATER.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    return np.hypot(gx - CENTRE[0], gy - CENTRE[1]) < RADIUS
+
+
+def edge_cells() -> np.ndarray:
+    """Cells within one cell diagonal of the disc's rim: partly in, partly out."""
+    xs, ys = WATER.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    return np.abs(np.hypot(gx - CENTRE[0], gy - CENTRE[1]) - RADIUS) < WATER.cell * np.sqrt(0.5)
+
+
+def segment(core: ImageShadowCore, image: np.ndarray, sun: SunPosition = LOW_SUN):
+    return core.step(image, CAM, *POSE, sun)
+
+
+def test_the_disc_is_found_and_only_its_rim_can_differ():
+    out = segment(ImageShadowCore(WATER), frame_of()).frame
+    known = out >= 0
+    assert known.sum() > 400  # the 53 m × 40 m footprint on 2 m cells, less the partial ones
+    seen, true = out == SHADOW, true_cells()
+    iou = np.sum(seen & true & known) / np.sum((seen | true) & known)
+    assert iou > 0.9
+    np.testing.assert_array_equal(seen[known & ~edge_cells()], true[known & ~edge_cells()])
+
+
+@pytest.mark.parametrize("light, gradient", [(0.35, 0.0), (1.0, 0.4), (0.5, -0.4)])
+def test_a_global_change_of_the_light_or_a_gradient_across_the_image_changes_nothing(light, gradient):
+    # ±40 %: the shadow at the bright side (0.56) is brighter than the sunlit water at the dark one (0.6)
+    reference = segment(ImageShadowCore(WATER), frame_of()).frame
+    changed = segment(ImageShadowCore(WATER), frame_of(light, gradient)).frame
+    core = ~edge_cells() & (reference >= 0)
+    np.testing.assert_array_equal(changed[core], reference[core])
+
+
+def test_sunlit_water_alone_has_no_shadow_and_a_frame_in_shadow_is_all_shadow():
+    core = ImageShadowCore(WATER)
+    for seed in range(3):
+        out = segment(core, frame_of(shadow=False, noise=0.05, seed=seed)).frame
+        assert np.all(out[out >= 0] == FREE)
+    dimmer = segment(core, frame_of(0.85, shadow=False, seed=4)).frame  # the light fell 15 %: still sunlit
+    assert np.all(dimmer[dimmer >= 0] == FREE)
+    dark = segment(core, frame_of(0.4, shadow=False, seed=5)).frame  # the whole footprint under a cloud
+    assert np.all(dark[dark >= 0] == SHADOW)
+
+
+def test_under_a_high_sun_the_glint_makes_no_shadow_and_hides_none():
+    assert glint_radiance(_ground()[None, 30, 40], POSE[0], HIGH_SUN, 3.0)[0] > 0.02  # saturated mid-image
+    core = ImageShadowCore(WATER)
+    out = segment(core, frame_of(sun=HIGH_SUN), HIGH_SUN)
+    known = out.frame >= 0
+    assert np.any(out.glint & true_cells())  # the disc reaches into the glint's cells
+    seen, true = out.frame == SHADOW, true_cells()
+    np.testing.assert_array_equal(seen[known & ~edge_cells()], true[known & ~edge_cells()])
+    clear = segment(core, frame_of(shadow=False, sun=HIGH_SUN, seed=1), HIGH_SUN).frame
+    assert np.all(clear[clear >= 0] == FREE)
+
+
+def test_bad_frames_and_settings_are_refused():
+    core = ImageShadowCore(WATER)
+    with pytest.raises(ValueError):
+        core.step(frame_of()[:-1], CAM, *POSE, LOW_SUN)
+    with pytest.raises(ValueError):
+        core.step(frame_of(), CAM, np.array([0.0, np.nan, 40.0]), 0.3, LOW_SUN)
+    with pytest.raises(ValueError, match="non-finite"):
+        core.step(np.where(frame_of() > 900, np.nan, frame_of()), CAM, *POSE, LOW_SUN)
+    with pytest.raises(ValueError):
+        core.step(frame_of(), CAM, np.array([0.0, 0.0, -1.0]), 0.3, LOW_SUN)
+    for kw in (dict(min_contrast=0.0), dict(min_cell_pixels=0), dict(saturation_dn=0.0), dict(tilt_rad=2.0)):
+        with pytest.raises(ValueError):
+            SegmentationConfig(**kw)
+
+
+def test_the_node_core_needs_camera_info_and_a_pose_near_the_frame():
+    river = River(np.array([[-60.0, 0.0], [60.0, 0.0]]), np.array([40.0, 40.0]))
+    node = SegmenterNodeCore(SegmenterNodeConfig(), river)
+    with pytest.raises(ValueError, match="camera info"):
+        node.on_image(100.0, frame_of())
+    node.on_camera_info(CAM)
+    with pytest.raises(ValueError, match="no pose"):
+        node.on_image(100.0, frame_of())
+    node.on_pose(99.5, *POSE)  # 0.5 s before the frame: too old for 0.3 s
+    with pytest.raises(ValueError, match="no pose"):
+        node.on_image(100.0, frame_of())
+    node.on_pose(99.9, *POSE)
+    out = node.on_image(100.0, frame_of()).frame
+    assert out.shape == node.core.water.shape and np.any(out == SHADOW)
+    assert node.sun(100.0) is node.sun(105.0)  # within sun_refresh_s: not recomputed
