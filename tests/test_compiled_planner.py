@@ -3,7 +3,8 @@
 On planning problems recorded from a dense flight (every cycle's state, perceived obstacles, DFAA command
 and the planner's memory of passing sides and last parameters) and on random ones (curved rivers, some
 sampled finely enough that the window takes River.project's nearest-vertex path, 0–8 obstacles of mixed
-exponents, moving and growing, goals inside the capture zone, DFAA commands), both planners must choose
+exponents, moving and growing, goals inside the capture zone, DFAA commands, starts near and beyond the
+banks), both planners must choose
 the same candidate, with costs, setpoints and the remembered state equal within 1e-9.
 """
 
@@ -103,7 +104,9 @@ def _random_problem(rng: np.random.Generator):
     obs = ObstacleArrays.from_obstacles(obstacles).with_margin(float(rng.uniform(0, 6)))
     altitude = [None, float(rng.uniform(40, 100)), AltitudeCommand(0.0, float(rng.uniform(40, 100)), True)][
         int(rng.integers(0, 3))]
-    config = MPCConfig(horizon=int(rng.choice([5, 20, 30])), rho=float(rng.choice([1.5, 1.2])))
+    # a bank margin of 30 m puts the random starts near (or beyond) the bank: the constraint binds
+    config = MPCConfig(horizon=int(rng.choice([5, 20, 30])), rho=float(rng.choice([1.5, 1.2])),
+                       bank_constraint=bool(rng.random() < 0.8), bank_margin_m=float(rng.choice([0.0, 30.0])))
     return field, config, state, obs, altitude
 
 

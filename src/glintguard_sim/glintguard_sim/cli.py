@@ -114,8 +114,9 @@ def build_parser() -> argparse.ArgumentParser:
                    help="perceive through the shadow predictor's EKF tracker (estimated motion, not the truth)")
     p.add_argument("--no-dfaa", action="store_true", help="IFDS+MPC at the fixed survey altitude (no DFAA)")
     p.add_argument("--perception", choices=PERCEPTIONS, default="world",
-                   help="physical family: the shadow predictor observes the whole river's truth (world), the "
-                        "camera footprint's truth (camera) or shadows segmented from rendered frames (image)")
+                   help="the shadow predictor observes the whole river's truth (world: physical family; the "
+                        "others give the planner the truth itself), the camera footprint's truth (camera: any "
+                        "family, as the ROS flights) or shadows segmented from rendered frames (image: physical)")
     _centre_filter(p)
     _common(p, 50)
 

@@ -49,10 +49,14 @@ from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.plan import Planner
 from ifds_planner.reference import CenterlineField
 from shadow_predictor.core import PredictorConfig, ShadowPredictorCore
+from shadow_predictor.sun import SunPosition
 from shadow_predictor.tracking import ShadowTracker, TrackerConfig
 
 ALGORITHMS = ("pid", "ifds", "ifds_mpc")
-PREDICTOR_EVERY = 2  # control steps per shadow-predictor cycle in the physical family
+PREDICTOR_EVERY = 2  # control steps per shadow-predictor cycle (5 Hz)
+# the ellipsoid families have no DSM and no clouds: the predictor works on the observed masks alone,
+# and any sun above the horizon does
+MASKS_ONLY_SUN = SunPosition(azimuth_deg=180.0, elevation_deg=60.0)
 
 
 @dataclass(frozen=True)
@@ -72,7 +76,7 @@ class SimConfig:
     compiled_coverage: bool = True  # the coverage's shadow mask by numba (False: numpy, the reference)
     field_gains: tuple[float, float] | None = None  # (χ_∞ [deg], L [m]) instead of CenterlineField's (tuning)
     centre_filter_gain: float = 1.0  # the planner core's α on obstacle centres (CoreConfig; 1: off)
-    perception: str = "world"  # physical family: what the predictor observes (image_shadows.ObservedShadows)
+    perception: str = "world"  # what the shadow predictor observes (image_shadows.ObservedShadows)
 
     def __post_init__(self) -> None:
         if self.vehicle not in VEHICLES:
@@ -249,10 +253,11 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     tracker = ShadowTracker(TrackerConfig(dt=env.dt, position_noise_m=max(cfg.noise_sigma_m, 0.3))) \
         if cfg.track_obstacles else None
     predictor = None
-    if scenario.world is not None:
+    if scenario.world is not None or cfg.perception != "world":
         observed = ObservedShadows(scenario, cfg.perception)
         predictor = ShadowPredictorCore(observed.grid, config=PredictorConfig(
             tracker=TrackerConfig(dt=PREDICTOR_EVERY * env.dt), horizon_s=cfg.mpc.horizon * env.dt))
+        sun = scenario.world.sun if scenario.world is not None else MASKS_ONLY_SUN
     for n in range(1, steps + 1):
         perceived = truth.advanced(s.t)
         if cfg.noise_sigma_m > 0:
@@ -263,7 +268,7 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
             perceived = _tracked(tracker, perceived, cfg.mpc.horizon * env.dt)
         if predictor is not None:
             if (n - 1) % PREDICTOR_EVERY == 0:  # the shadow predictor runs at 5 Hz on the observed mask
-                out = predictor.step(s.t, scenario.world.sun, observed=observed.mask(s.t, s.position, s.yaw))
+                out = predictor.step(s.t, sun, observed=observed.mask(s.t, s.position, s.yaw))
                 seen = ObstacleArrays.from_obstacles(out.obstacles)
                 seen_at = s.t
             perceived = seen.advanced(s.t - seen_at)

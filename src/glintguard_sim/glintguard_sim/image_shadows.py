@@ -37,18 +37,20 @@ class ImagePerception:
 
 
 class ObservedShadows:
-    """What the physical family's shadow predictor observes each cycle (``SimConfig.perception``):
+    """What the shadow predictor observes each cycle (``SimConfig.perception``):
 
-    * ``world``: the whole river's true shadow raster (``PhysicalWorld.observed_mask``);
-    * ``camera``: the camera footprint's truth, a perfect detector (``ShadowCamera.frame``);
-    * ``image``: the shadows segmented from the rendered frame (``ImagePerception``).
+    * ``world``: the whole river's true shadow raster (``PhysicalWorld.observed_mask``; the physical
+      family only: the ellipsoid families' planner is given the truth itself, no predictor);
+    * ``camera``: the camera footprint's truth, a perfect detector (``ShadowCamera.frame``), as the
+      ROS flights' shadow camera: any family;
+    * ``image``: the shadows segmented from the rendered frame (``ImagePerception``; physical only).
     """
 
     def __init__(self, scenario: Scenario, perception: str) -> None:
         if perception not in PERCEPTIONS:
             raise ValueError(f"unknown perception {perception!r}; choose from {PERCEPTIONS}")
-        if scenario.world is None:
-            raise ValueError("observed shadows need the physical family's world")
+        if scenario.world is None and perception != "camera":
+            raise ValueError(f"perception {perception!r} needs the physical family's world")
         self.scenario, self.perception = scenario, perception
         self.images = ImagePerception(scenario) if perception == "image" else None
         self.camera = self.images.camera if self.images else ShadowCamera(scenario, ShadowCameraConfig())

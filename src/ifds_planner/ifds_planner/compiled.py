@@ -51,7 +51,8 @@ class EnvelopeParams(NamedTuple):
 
 
 class CriticParams(NamedTuple):
-    """The horizon N, and the weights and constants of the five critics (critics.py), J = Σ weight · score."""
+    """The horizon N, and the weights and constants of the critics (critics.py), J = Σ weight · score;
+    ``bank_margin`` < 0: no bank constraint."""
 
     horizon: int
     w_tracking: float
@@ -67,6 +68,7 @@ class CriticParams(NamedTuple):
     w_lateral: float
     w_lookahead: float
     w_switch: float
+    bank_margin: float
 
 
 @dataclass(frozen=True)
@@ -128,7 +130,8 @@ class CompiledCycle:
             w_smooth=cfg.w_smooth, w_terminal=cfg.w_terminal, gamma_safe=cfg.gamma_safe,
             mu_heading=cfg.mu_heading, mu_path_angle=cfg.mu_path_angle, squared=bool(cfg.squared_smoothness),
             nominal_progress=terminal.nominal_progress, w_progress=cfg.w_progress, w_lateral=cfg.w_lateral,
-            w_lookahead=cfg.w_lookahead, w_switch=cfg.w_switch)
+            w_lookahead=cfg.w_lookahead, w_switch=cfg.w_switch,
+            bank_margin=cfg.bank_margin_m if cfg.bank_constraint else -1.0)
         self.look_d = np.array(cfg.lookahead_m, dtype=float)
         self.window_half_length = float(cfg.horizon * env.max_speed * env.dt + 30.0)  # as rollout's
         field = planner.field

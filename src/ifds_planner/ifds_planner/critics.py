@@ -28,6 +28,7 @@ class Rollout:
     progress: np.ndarray  # (C,) arc length gained along the river [m]
     terminal_lateral: np.ndarray  # (C,) |lateral offset| / half-width at P_N
     switches: np.ndarray  # (C,) parameters (sides, ρ, σ, speed) changed since the last cycle
+    outside: np.ndarray  # (C, N+1) |lateral offset| − half-width [m]: > 0 beyond the bank, index 0 = now
 
 
 @dataclass(frozen=True)
@@ -122,6 +123,22 @@ class EnvelopeCritic:
         bad = (np.any(dpsi > self.max_heading_step + tol, axis=1)
                | np.any((th < self.min_path_angle - tol) | (th > self.max_path_angle + tol), axis=1)
                | np.any((z < low) | (z > high), axis=1))
+        return np.where(bad, np.inf, 0.0)
+
+
+@dataclass(frozen=True)
+class BankCritic:
+    """The river's banks as a hard limit (0 or ∞), part of the safe set X_safe of Assumption 4: a
+    survey over land images no water, and the perceived shadows are cut to the water, so that beyond
+    the bank nothing tells the planner where a shadow lies. Every predicted point stays ``margin`` [m]
+    inside the bank; as with the altitude band, a rollout that starts further out is feasible as long
+    as it gets no further out, so the planner can come back."""
+
+    margin: float = 0.0
+
+    def score(self, r: Rollout) -> np.ndarray:
+        excess = r.outside + self.margin
+        bad = np.any(excess[:, 1:] > np.maximum(excess[:, :1], 0.0) + 1e-9, axis=1)
         return np.where(bad, np.inf, 0.0)
 
 

@@ -107,6 +107,12 @@ def project(px, py, hint, lo, hi, cl, tang, seglen, arc):
 
 
 @njit(cache=True, nogil=True)
+def _half_width(s, g, arc, hw):
+    """River.half_width_at(s) for s on segment g: linear between its vertices."""
+    return hw[g] + (s - arc[g]) / (arc[g + 1] - arc[g]) * (hw[g + 1] - hw[g])
+
+
+@njit(cache=True, nogil=True)
 def _segment_offset(px, py, g, cl, tang, seglen):
     """Squared distance to segment g, the foot point's distance along it, and the offset (x, y)."""
     rx, ry = px - cl[g, 0], py - cl[g, 1]
@@ -294,6 +300,8 @@ def rollout_score(p0, v0, scale, rho, sigma, theta, switches, obstacles, look_d,
     s0 = project(p0[0], p0[1], -1, 0, cl.shape[0], cl, tang, seglen, arc)[1]
     lo, hi = window(arc, s0, window_half_length)
     seg0, s_0, lat0 = project(p0[0], p0[1], -1, lo, hi, cl, tang, seglen, arc)
+    bank = cp.bank_margin >= 0.0  # BankCritic: no further beyond the banks (less the margin) than now
+    bank_limit = max(abs(lat0) - _half_width(s_0, lo + seg0, arc, hw) + cp.bank_margin, 0.0) + 1e-9
     work, gam, ratio = np.empty((n_obs, 8)), np.empty(n_obs), np.empty(n_obs)
     for c in range(n_cand):
         px, py, pz = p0[0], p0[1], p0[2]
@@ -322,6 +330,8 @@ def rollout_score(p0, v0, scale, rho, sigma, theta, switches, obstacles, look_d,
                 th1 = math.atan2(vz, ch)
             px, py, pz = px + vx * e.dt, py + vy * e.dt, pz + vz * e.dt
             seg, s, lat = project(px, py, seg, lo, hi, cl, tang, seglen, arc)
+            if bank:
+                bad_env |= abs(lat) - _half_width(s, lo + seg, arc, hw) + cp.bank_margin > bank_limit
             pos[c, i + 1, 0], pos[c, i + 1, 1], pos[c, i + 1, 2] = px, py, pz
             vel[c, i + 1, 0], vel[c, i + 1, 1], vel[c, i + 1, 2] = vx, vy, vz
             norm = math.sqrt(vx * vx + vy * vy + vz * vz) * math.sqrt(ux * ux + uy * uy + uz * uz)

@@ -47,6 +47,7 @@ from glintguard_common.state import FlightEnvelope, Setpoint, UAVState, heading_
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
 from ifds_planner.compiled import CompiledCycle, Evaluation
 from ifds_planner.critics import (
+    BankCritic,
     EnvelopeCritic,
     ObstacleCritic,
     Rollout,
@@ -89,6 +90,8 @@ class MPCConfig:
     hold_fallback_heading: bool = False  # True: hold the heading fallback's first heading (see module doc)
     escape: bool = True  # the fallback is the escape manoeuvre (see module doc); False: the heading fallback
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
+    bank_constraint: bool = True  # the planned path stays over the water (critics.BankCritic)
+    bank_margin_m: float = 0.0  # … this far inside the banks
     compiled: bool = True  # the numba cycle (ifds_planner.kernel); False: the numpy reference below
     refine_rounds: int = 0  # CEM rounds around the grid's winner (ifds_planner.refine); 0: the grid only
     refine_samples: int = 24  # candidates per round
@@ -149,11 +152,13 @@ class IfdsMpcPlanner:
             (c.w_terminal, TerminalCritic(c.horizon * envelope.cruise_speed * envelope.dt, c.w_progress,
                                           c.w_lateral, c.w_lookahead, c.w_switch)),
         ]
+        if c.bank_constraint:
+            self.critics.append((1.0, BankCritic(c.bank_margin_m)))
         # (ρ, σ, speed scale) grid, ρ slowest; the same for every cycle
         self._grid = np.array(list(itertools.product([c.rho * r for r in c.rho_scales], c.sigma_values,
                                                      c.speed_scales)))
         self._kernel = CompiledCycle(self) if c.compiled else None
-        self._escape = Escape(envelope)
+        self._escape = Escape(envelope, river=field.river if c.bank_constraint else None)
         self._grids: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None
@@ -228,10 +233,12 @@ class IfdsMpcPlanner:
         pos = np.empty((n_cand, n + 1, 3))
         vel = np.empty((n_cand, n + 1, 3))
         ref = np.empty((n_cand, n, 3))
+        outside = np.empty((n_cand, n + 1))
         pos[:, 0] = state.position
         vel[:, 0] = state.velocity
         p, v = pos[:, 0].copy(), vel[:, 0].copy()
         proj = river.project(p)
+        outside[:, 0] = np.abs(proj.lateral) - proj.half_width
         for i in range(n):
             u = self.field(p, altitude=altitude, projection=proj) * params["speed"][:, None]
             ubar, _ = modulate(p, u, obs, centers[i], axes[i], params["rho"], params["sigma"],
@@ -240,6 +247,7 @@ class IfdsMpcPlanner:
             p = p + v * dt
             proj = river.project(p, near=proj.segment)
             ref[:, i], pos[:, i + 1], vel[:, i + 1] = u, p, v
+            outside[:, i + 1] = np.abs(proj.lateral) - proj.half_width
         heading, path_angle = heading_and_path_angle(vel)
         gam = gamma(pos[:, 1:], obs, center=centers[1:], axes=axes[1:])
         # beyond the window: straight on along the terminal velocity
@@ -250,7 +258,7 @@ class IfdsMpcPlanner:
         look_g = gamma(look_pts, obs, center=look_c, axes=look_a)
         g_now = gamma(state.position, obs, center=centers[0], axes=axes[0])
         return Rollout(pos, vel, ref, heading, path_angle, gam, g_now, look_g, proj.s - s0,
-                       np.abs(proj.lateral) / proj.half_width, params["switches"])
+                       np.abs(proj.lateral) / proj.half_width, params["switches"], outside)
 
     def score(self, rollout: Rollout) -> np.ndarray:
         total = np.zeros(rollout.positions.shape[0])

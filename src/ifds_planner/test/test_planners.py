@@ -61,6 +61,38 @@ def test_mpc_picks_the_cheapest_feasible_candidate(straight_river):
     assert np.isfinite(cost[best]) and np.all(cost[np.isfinite(cost)] >= cost[best])
 
 
+def _fly(planner, s, obs, steps):
+    """Ideal tracking of the planner's setpoints: (C, 3) positions and the modes."""
+    positions, modes = [], set()
+    for _ in range(steps):
+        result = planner.plan(s, obs)
+        s = UAVState(s.t + ENV.dt, result.setpoint.position, result.setpoint.velocity, result.setpoint.yaw)
+        positions.append(s.position)
+        modes.add(result.status.mode)
+    return np.array(positions), modes
+
+
+@pytest.mark.parametrize("bank", [True, False])
+def test_mpc_passes_a_shadow_by_the_bank_over_the_water(straight_river, bank):
+    # the UAV 10 m inside the left bank (y = 50), a shadow ahead that reaches 2 m short of it with the
+    # margin: its natural side (the left) lies over land, the way over the water is to the right
+    obs = ObstacleArrays.from_obstacles([column(150.0, 30.0, r=12.0)]).with_margin(6.0)
+    path, modes = _fly(IfdsMpcPlanner(CenterlineField(straight_river), ENV, MPCConfig(bank_constraint=bank)),
+                       state(y=40.0), obs, 150)
+    assert np.all(gamma(path, obs) > 1.0) and "fallback" not in modes
+    if bank:
+        assert np.all(np.abs(path[:, 1]) <= 50.0 + 1e-9)
+    else:  # the test's premise: unconstrained, the left is the cheaper side
+        assert path[:, 1].max() > 50.0
+
+
+def test_mpc_over_land_comes_back_over_the_water(straight_river):
+    # beyond the bank (after an escape): feasible as long as no rollout point gets further out
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
+    path, modes = _fly(planner, state(y=60.0), ObstacleArrays.from_obstacles([]), 100)
+    assert modes == {"track"} and np.all(np.diff(np.abs(path[:, 1])) <= 1e-9) and abs(path[-1, 1]) < 50.0
+
+
 @pytest.mark.parametrize("escape", [True, False])
 def test_all_infeasible_gives_the_fallback(straight_river, escape):
     planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV, MPCConfig(escape=escape))

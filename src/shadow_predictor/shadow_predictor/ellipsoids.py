@@ -2,10 +2,16 @@
 
 Connected components (8-connectivity, scipy.ndimage) of the mask; per
 component, PCA of its cell centres gives the centre, the principal axes (yaw)
-and the spreads σ₁ ≥ σ₂. A filled ellipse has σ = a/2, so the semi-axes start
-at 2σ and are scaled up until ``coverage`` of the component's cells lie
-inside. A component whose ellipse is more than ``max_area_ratio`` times its
-own area (elongated bends, L shapes, merged blobs) is split in two by k-means
+and the spreads σ₁ ≥ σ₂. Two horizontal sections |u/a|^{2e} + |v/b|^{2e} ≤ 1
+of eq. 3-4 are fitted, and the smaller kept: the ellipse (e = 1; a filled one
+has σ = a/2, so its semi-axes start at 2σ) and the boxy super-ellipse (e = 2,
+the paper's p = q = 2; a filled rectangle has σ = a/√3, so they start at √3σ).
+Each is scaled up until ``coverage`` of the component's cells lie inside. An
+ellipse around a rectangular shadow (a bank's tree belt cut by the water's
+edge) bulges √2-fold at the middle of its sides: by 6 m into a 24 m channel
+between two 38 m wide bank shadows, which closed it with the planner's margin.
+A component whose section is more than ``max_area_ratio`` times its own area
+(elongated bends, L shapes, merged blobs) is split in two by k-means
 (scipy.cluster.vq, fixed seed) and each half is fitted again, up to
 ``max_depth`` times. The vertical semi-axis spans the flight band.
 """
@@ -13,6 +19,7 @@ own area (elongated bends, L shapes, merged blobs) is split in two by k-means
 from __future__ import annotations
 
 from dataclasses import dataclass
+from math import gamma as gamma_fn
 
 import numpy as np
 from scipy import ndimage
@@ -25,8 +32,8 @@ from shadow_predictor.raster import Raster
 @dataclass(frozen=True)
 class ExtractionConfig:
     min_area_m2: float = 8.0  # smaller specks are ignored; 100 m² let the UAV graze 12–52 m² tree-shadow specks
-    coverage: float = 0.98  # fraction of a component's cells inside its ellipse
-    max_area_ratio: float = 1.5  # ellipse area / component area above which it is split
+    coverage: float = 0.98  # fraction of a component's cells inside its section
+    max_area_ratio: float = 1.5  # section area / component area above which it is split
     max_depth: int = 3
     z_center_m: float = 80.0
     z_semi_axis_m: float = 55.0  # 25–135 m: the 40–120 m flight band with room
@@ -37,36 +44,51 @@ class ExtractionConfig:
 
 
 def _fit(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
-    """PCA: centre (2,), semi-axes 2σ (2,), yaw of the major axis, and the points in that frame."""
+    """PCA: centre (2,), spreads σ₁ ≥ σ₂ (2,), yaw of the major axis, and the points in that frame."""
     centre = points.mean(axis=0)
     d = points - centre
     cov = d.T @ d / len(points)
     evals, evecs = np.linalg.eigh(cov)  # ascending
     major = evecs[:, 1]
     yaw = float(np.arctan2(major[1], major[0]))
-    axes = 2.0 * np.sqrt(np.maximum(evals[::-1], 0.0))
+    spread = np.sqrt(np.maximum(evals[::-1], 0.0))
     rot = np.array([[np.cos(yaw), np.sin(yaw)], [-np.sin(yaw), np.cos(yaw)]])
     q = d @ rot.T
-    return centre, axes, yaw, q
+    return centre, spread, yaw, q
+
+
+# horizontal sections |u/a|^{2e} + |v/b|^{2e} ≤ 1: (e, semi-axis per σ of a filled one, area per a·b),
+# the area 4 Γ(1 + 1/2e)² / Γ(1 + 2/2e)
+SECTIONS = tuple((e, start, 4.0 * gamma_fn(1.0 + 0.5 / e) ** 2 / gamma_fn(1.0 + 1.0 / e))
+                 for e, start in ((1.0, 2.0), (2.0, np.sqrt(3.0))))
+
+
+def _section(q: np.ndarray, spread: np.ndarray, cell: float, coverage: float) -> tuple[float, np.ndarray, float]:
+    """The smallest of SECTIONS holding ``coverage`` of the points q (PCA frame): (e, semi-axes, area)."""
+    best = None
+    for e, start, per_ab in SECTIONS:
+        axes = np.maximum(start * spread, cell / 2.0)
+        r = (np.abs(q[:, 0] / axes[0]) ** (2 * e) + np.abs(q[:, 1] / axes[1]) ** (2 * e)) ** (0.5 / e)
+        axes = axes * max(1.0, float(np.quantile(r, coverage))) + cell / 2.0  # cells have extent
+        if best is None or per_ab * axes[0] * axes[1] < best[2]:
+            best = (e, axes, per_ab * axes[0] * axes[1])
+    return best
 
 
 def _ellipses(points: np.ndarray, cell: float, cfg: ExtractionConfig, depth: int) -> list[tuple]:
-    centre, axes, yaw, q = _fit(points)
-    axes = np.maximum(axes, cell / 2.0)
-    r = np.sqrt((q[:, 0] / axes[0]) ** 2 + (q[:, 1] / axes[1]) ** 2)
-    axes = axes * max(1.0, float(np.quantile(r, cfg.coverage))) + cell / 2.0  # cells have extent
-    area_ratio = np.pi * axes[0] * axes[1] / (len(points) * cell * cell)
-    if area_ratio > cfg.max_area_ratio and depth < cfg.max_depth and len(points) >= 8:
+    centre, spread, yaw, q = _fit(points)
+    e, axes, area = _section(q, spread, cell, cfg.coverage)
+    if area / (len(points) * cell * cell) > cfg.max_area_ratio and depth < cfg.max_depth and len(points) >= 8:
         _, labels = kmeans2(points, 2, minit="++", seed=np.random.default_rng(0))
         parts = [points[labels == k] for k in (0, 1)]
         if all(len(p) >= 4 for p in parts):
-            return [e for p in parts for e in _ellipses(p, cell, cfg, depth + 1)]
-    return [(centre, axes, yaw)]
+            return [f for p in parts for f in _ellipses(p, cell, cfg, depth + 1)]
+    return [(centre, axes, yaw, e)]
 
 
 def extract_obstacles(mask: Raster, config: ExtractionConfig | None = None, first_id: int = 0,
                       cache: dict[bytes, list[tuple]] | None = None) -> list[SuperEllipsoid]:
-    """Super-ellipsoids (λ = 1, p = q = 1) covering the shadow cells of ``mask``.
+    """Super-ellipsoids (λ = 1, p = q = e of each section) covering the shadow cells of ``mask``.
 
     ``cache``: the ellipses of each component by its exact cell set, from the previous call; the
     components found again (static terrain shadows) are not fitted again, and it is left holding
@@ -87,10 +109,10 @@ def extract_obstacles(mask: Raster, config: ExtractionConfig | None = None, firs
         if fitted is None:
             fitted = _ellipses(np.column_stack((xs[ix], ys[iy])), mask.cell, cfg, 0)
         seen[key] = fitted
-        for centre, axes, yaw in fitted:
+        for centre, axes, yaw, e in fitted:
             out.append(SuperEllipsoid(center=[centre[0], centre[1], cfg.z_center_m],
                                       semi_axes=[axes[0], axes[1], cfg.z_semi_axis_m],
-                                      exponents=[1.0, 1.0, 2.0], yaw=yaw, obstacle_id=first_id + len(out)))
+                                      exponents=[e, e, 2.0], yaw=yaw, obstacle_id=first_id + len(out)))
     if cache is not None:
         cache.clear()
         cache.update(seen)

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from glintguard_common.superellipsoid import ObstacleArrays, gamma
 from shadow_predictor.ellipsoids import coverage_and_area, extract_obstacles
 from shadow_predictor.raster import Raster
 
@@ -25,6 +26,43 @@ def test_pca_recovers_a_rasterised_ellipse(centre, a, b, yaw):
     np.testing.assert_allclose(o.semi_axes[:2], [a, b], atol=cell)
     err = (o.yaw - yaw + np.pi / 2) % np.pi - np.pi / 2  # an ellipse's axis has no sign
     assert abs(err) * a <= cell  # the end of the major axis within a cell
+    assert list(o.exponents[:2]) == [1.0, 1.0]  # an ellipse, not the boxy section
+
+
+def rectangle_mask(grid: Raster, centre, a, b, yaw) -> np.ndarray:
+    xs, ys = grid.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    c, s = np.cos(yaw), np.sin(yaw)
+    dx, dy = gx - centre[0], gy - centre[1]
+    return (np.abs(c * dx + s * dy) <= a) & (np.abs(-s * dx + c * dy) <= b)
+
+
+@pytest.mark.parametrize("a,b,yaw", [(24.0, 19.0, 0.0), (30.0, 10.0, 0.7), (15.0, 12.0, -1.0)])
+def test_a_rectangle_gets_the_boxy_section(a, b, yaw):
+    cell = 0.5
+    grid = Raster(np.zeros((200, 200)), (0.0, 0.0), cell)
+    mask = grid.like(rectangle_mask(grid, (50.0, 50.0), a, b, yaw))
+    (o,) = extract_obstacles(mask)
+    assert list(o.exponents[:2]) == [2.0, 2.0]
+    err = (o.yaw - yaw + np.pi / 2) % np.pi - np.pi / 2
+    assert abs(err) * a <= 2 * cell
+    # |u/a|^4 + |v/b|^4 ≤ 1 misses the corners: 7 % of a square outside the unit section, so its
+    # semi-axes reach past the sides, but by less than the ellipse's √2 at 98 % coverage
+    assert np.all(o.semi_axes[:2] >= [a, b]) and np.all(o.semi_axes[:2] <= 1.12 * np.array([a, b]) + cell)
+    cover, area = coverage_and_area(mask, [o])
+    assert cover >= 0.97 and area <= 1.2
+
+
+def test_two_bank_shadows_leave_their_channel_open():
+    # the narrow family cut to the water: 48 m × 38 m shadows on both sides of a 24 m channel
+    cell = 2.0
+    grid = Raster(np.zeros((60, 100)), (-100.0, -60.0), cell)
+    mask = rectangle_mask(grid, (0.0, 31.0), 24.0, 19.0, 0.0) | rectangle_mask(grid, (0.0, -31.0), 24.0, 19.0, 0.0)
+    obstacles = ObstacleArrays.from_obstacles(extract_obstacles(grid.like(mask)))
+    xs = np.linspace(-24.0, 24.0, 97)
+    for y in (-8.0, 0.0, 8.0):  # ±8 m: the channel less 4 m on either side
+        pts = np.column_stack((xs, np.full_like(xs, y), np.full_like(xs, 80.0)))
+        assert np.all(gamma(pts, obstacles) > 1.0), y
 
 
 def test_paper_like_scene_is_covered_tightly():
