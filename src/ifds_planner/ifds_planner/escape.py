@@ -11,11 +11,7 @@ crawl speed until the heading has come round, so the UAV brakes along its headin
 does, instead of swinging out on a V0/ω_max = 20 m radius through whatever lies beside it (image
 seed 18, docs/results.md). Of the commands it picks
 
-0. those that stay over the water (given the river: no rollout point further beyond the bank than
-   the UAV is now, as ``critics.BankCritic``): the shadows are perceived on the water only, so over
-   land every command looks clear (the ROS narrow flight escaped 19 m over the bank, into the land
-   part of a bank shadow, docs/ros.md);
-1. among those, the largest clearance to the perceived shadows (λ = 1) over the whole rollout, counted up to
+1. the largest clearance to the perceived shadows (λ = 1) over the whole rollout, counted up to
    each obstacle's safety margin and in steps of ``clearance_step_m`` (so that every command that
    keeps the full margin is equally safe);
 2. among those, the least depth inside the perceived shadows, averaged over the rollout: when a
@@ -40,7 +36,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from glintguard_common.river import River
 from glintguard_common.state import FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
 from ifds_planner.plan import predicted_step
@@ -78,11 +73,9 @@ def clearance(paths: np.ndarray, obs: ObstacleArrays, t: np.ndarray) -> np.ndarr
 
 
 class Escape:
-    def __init__(self, envelope: FlightEnvelope, config: EscapeConfig | None = None,
-                 river: River | None = None) -> None:
+    def __init__(self, envelope: FlightEnvelope, config: EscapeConfig | None = None) -> None:
         self.envelope = envelope
         self.config = config or EscapeConfig()
-        self.river = river
         c = self.config
         psi = 2.0 * np.pi * np.arange(c.headings) / c.headings
         speeds = sorted({min(s * envelope.cruise_speed, envelope.max_speed) for s in c.speeds})
@@ -110,14 +103,6 @@ class Escape:
             pos[:, i + 1] = pos[:, i] + vel[:, i + 1] * env.dt
         return pos, vel
 
-    def leaves_the_water(self, position: np.ndarray, paths: np.ndarray) -> np.ndarray:
-        """(C,) True where a path (C, M+1, 3) gets further beyond the river's banks than ``position``."""
-        here = self.river.project(position)
-        river = self.river.window(float(here.s), self.config.horizon_s * self.envelope.max_speed + 30.0)
-        proj = river.project(paths)
-        now = float(np.abs(here.lateral) - here.half_width)
-        return np.any(np.abs(proj.lateral) - proj.half_width > max(now, 0.0) + 1e-9, axis=1)
-
     def plan(self, state: UAVState, obs: ObstacleArrays, reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The escape's first velocity and its predicted path (M+1, 3). ``reference`` is the reference
         flow's velocity at the UAV: progress is measured along it, and its vertical part (the altitude
@@ -126,12 +111,11 @@ class Escape:
         pos, vel = self.rollout(state, desired)
         steps = clearance(pos[:, 1:], obs, self.envelope.dt * np.arange(1, pos.shape[1]))
         safe = np.floor(np.min(steps, axis=1) / self.config.clearance_step_m)
-        ashore = self.leaves_the_water(state.position, pos) if self.river is not None else np.zeros(len(pos))
         depth = np.mean(np.minimum(steps, 0.0), axis=1)  # 0 for a path that stays out
         ahead = reference[:2] / max(float(np.linalg.norm(reference[:2])), 1e-9)
         progress = (pos[:, -1, :2] - state.position[:2]) @ ahead
         if self._last is not None:
             progress[self._last] += self.config.keep_bonus_m
-        best = int(np.lexsort((-progress, -depth, -safe, ashore))[0])
+        best = int(np.lexsort((-progress, -depth, -safe))[0])
         self._last = best
         return vel[best, 1], pos[best]

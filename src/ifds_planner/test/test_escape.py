@@ -4,7 +4,6 @@ it cannot pass, against geometry and kinematics worked out by hand."""
 import numpy as np
 import pytest
 
-from glintguard_common.river import River
 from glintguard_common.state import FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
 from ifds_planner.escape import Escape, EscapeConfig, clearance
@@ -106,21 +105,3 @@ def test_escape_config_refuses_a_stop_and_nonsense():
     for bad in ({"speeds": (0.0, 1.0)}, {"headings": 0}, {"horizon_s": 0.0}, {"clearance_step_m": 0.0}):
         with pytest.raises(ValueError):
             EscapeConfig(**bad)
-
-
-@pytest.mark.parametrize("with_river", [True, False])
-def test_the_escape_stays_over_the_water(with_river):
-    """A shadow comes at a UAV 8 m inside the left bank from the right. Over land (y > 50 m) every
-    command looks clear, as the perceived shadows end at the water; given the river, the escape keeps
-    to the water and outruns the shadow along the bank."""
-    x = np.arange(0.0, 601.0, 2.0)
-    river = River(np.stack((x, np.zeros_like(x)), axis=1), np.full(len(x), 50.0))
-    obs = disc(110.0, 25.0, 12.0, velocity=(0.0, 4.0, 0.0))
-    start = UAVState(0.0, [100.0, 42.0, 100.0], [10.0, 0.0, 0.0], 0.0)
-    _, path = Escape(ENV, river=river if with_river else None).plan(start, obs, AHEAD)
-    c, a = obs.at(ENV.dt * np.arange(len(path)))
-    assert np.all(gamma(path, obs, center=c, axes=a / obs.expansion) > 1.0)
-    if with_river:
-        assert np.all(path[:, 1] <= 50.0)
-    else:  # the test's premise: without the banks, the way out lies over land
-        assert path[:, 1].max() > 50.0
