@@ -88,7 +88,7 @@ def test_mpc_passes_a_shadow_by_the_bank_over_the_water(straight_river, bank):
 
 def test_mpc_over_land_comes_back_over_the_water(straight_river):
     # beyond the bank (after an escape): feasible as long as no rollout point gets further out
-    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV, MPCConfig(bank_constraint=True))
     path, modes = _fly(planner, state(y=60.0), ObstacleArrays.from_obstacles([]), 100)
     assert modes == {"track"} and np.all(np.diff(np.abs(path[:, 1])) <= 1e-9) and abs(path[-1, 1]) < 50.0
 

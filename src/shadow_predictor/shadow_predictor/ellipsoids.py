@@ -3,13 +3,17 @@
 Connected components (8-connectivity, scipy.ndimage) of the mask; per
 component, PCA of its cell centres gives the centre, the principal axes (yaw)
 and the spreads σ₁ ≥ σ₂. Two horizontal sections |u/a|^{2e} + |v/b|^{2e} ≤ 1
-of eq. 3-4 are fitted, and the smaller kept: the ellipse (e = 1; a filled one
-has σ = a/2, so its semi-axes start at 2σ) and the boxy super-ellipse (e = 2,
-the paper's p = q = 2; a filled rectangle has σ = a/√3, so they start at √3σ).
-Each is scaled up until ``coverage`` of the component's cells lie inside. An
-ellipse around a rectangular shadow (a bank's tree belt cut by the water's
-edge) bulges √2-fold at the middle of its sides: by 6 m into a 24 m channel
-between two 38 m wide bank shadows, which closed it with the planner's margin.
+of eq. 3-4 can be fitted: the ellipse (e = 1; a filled one has σ = a/2, so its
+semi-axes start at 2σ) and the boxy super-ellipse (e = 2, the paper's
+p = q = 2; a filled rectangle has σ = a/√3, so they start at √3σ), the
+latter only with ``boxy`` (off by default). Each is scaled up until
+``coverage`` of the component's cells lie inside, and the boxy one is kept
+where it is ``boxy_gain`` times smaller (a rectangle's is 1.18× smaller;
+irregular shapes near 1× keep the ellipse, so that a track is not fed both
+in turn). An ellipse around a rectangular shadow (a bank's
+tree belt cut by the water's edge) bulges at the middle of its sides: by
+6 m into a 24 m channel between two 38 m wide bank shadows, which closed it
+with the planner's margin.
 A component whose section is more than ``max_area_ratio`` times its own area
 (elongated bends, L shapes, merged blobs) is split in two by k-means
 (scipy.cluster.vq, fixed seed) and each half is fitted again, up to
@@ -35,12 +39,15 @@ class ExtractionConfig:
     coverage: float = 0.98  # fraction of a component's cells inside its section
     max_area_ratio: float = 1.5  # section area / component area above which it is split
     max_depth: int = 3
+    boxy: bool = False  # also fit the boxy section (p = q = 2); off: it cost the physical family (results.md)
+    boxy_gain: float = 1.1  # … kept where this much smaller than the ellipse (a rectangle's: 1.18×)
     z_center_m: float = 80.0
     z_semi_axis_m: float = 55.0  # 25–135 m: the 40–120 m flight band with room
 
     def __post_init__(self) -> None:
-        if not 0.5 < self.coverage <= 1.0 or self.max_area_ratio <= 1.0 or self.min_area_m2 < 0:
-            raise ValueError("need 0.5 < coverage <= 1, max_area_ratio > 1, min_area_m2 >= 0")
+        if not 0.5 < self.coverage <= 1.0 or self.max_area_ratio <= 1.0 or self.min_area_m2 < 0 \
+                or self.boxy_gain < 1.0:
+            raise ValueError("need 0.5 < coverage <= 1, max_area_ratio > 1, min_area_m2 >= 0, boxy_gain >= 1")
 
 
 def _fit(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]:
@@ -57,27 +64,31 @@ def _fit(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, float, np.ndarray]
     return centre, spread, yaw, q
 
 
-# horizontal sections |u/a|^{2e} + |v/b|^{2e} ≤ 1: (e, semi-axis per σ of a filled one, area per a·b),
-# the area 4 Γ(1 + 1/2e)² / Γ(1 + 2/2e)
-SECTIONS = tuple((e, start, 4.0 * gamma_fn(1.0 + 0.5 / e) ** 2 / gamma_fn(1.0 + 1.0 / e))
-                 for e, start in ((1.0, 2.0), (2.0, np.sqrt(3.0))))
+BOXY_AREA = 4.0 * gamma_fn(1.25) ** 2 / gamma_fn(1.5)  # of |u/a|^4 + |v/b|^4 ≤ 1, per a·b (4 Γ(1+1/4)²/Γ(1+2/4))
 
 
-def _section(q: np.ndarray, spread: np.ndarray, cell: float, coverage: float) -> tuple[float, np.ndarray, float]:
-    """The smallest of SECTIONS holding ``coverage`` of the points q (PCA frame): (e, semi-axes, area)."""
-    best = None
-    for e, start, per_ab in SECTIONS:
-        axes = np.maximum(start * spread, cell / 2.0)
-        r = (np.abs(q[:, 0] / axes[0]) ** (2 * e) + np.abs(q[:, 1] / axes[1]) ** (2 * e)) ** (0.5 / e)
-        axes = axes * max(1.0, float(np.quantile(r, coverage))) + cell / 2.0  # cells have extent
-        if best is None or per_ab * axes[0] * axes[1] < best[2]:
-            best = (e, axes, per_ab * axes[0] * axes[1])
+def _grown(axes: np.ndarray, r: np.ndarray, cell: float, coverage: float) -> np.ndarray:
+    """Semi-axes scaled up until ``coverage`` of the points (section radii r) lie inside; cells have extent."""
+    return axes * max(1.0, float(np.quantile(r, coverage))) + cell / 2.0
+
+
+def _section(q: np.ndarray, spread: np.ndarray, cell: float, cfg: ExtractionConfig) -> tuple[float, np.ndarray, float]:
+    """The section holding ``coverage`` of the points q (PCA frame): (e, semi-axes, area). The ellipse
+    starts at 2σ; with ``boxy``, the boxy section (from √3σ) where it is ``boxy_gain`` times smaller."""
+    axes = np.maximum(2.0 * spread, cell / 2.0)
+    axes = _grown(axes, np.sqrt((q[:, 0] / axes[0]) ** 2 + (q[:, 1] / axes[1]) ** 2), cell, cfg.coverage)
+    best = (1.0, axes, np.pi * axes[0] * axes[1])
+    if cfg.boxy:
+        box = np.maximum(np.sqrt(3.0) * spread, cell / 2.0)
+        box = _grown(box, ((q[:, 0] / box[0]) ** 4 + (q[:, 1] / box[1]) ** 4) ** 0.25, cell, cfg.coverage)
+        if BOXY_AREA * box[0] * box[1] * cfg.boxy_gain < best[2]:
+            best = (2.0, box, BOXY_AREA * box[0] * box[1])
     return best
 
 
 def _ellipses(points: np.ndarray, cell: float, cfg: ExtractionConfig, depth: int) -> list[tuple]:
     centre, spread, yaw, q = _fit(points)
-    e, axes, area = _section(q, spread, cell, cfg.coverage)
+    e, axes, area = _section(q, spread, cell, cfg)
     if area / (len(points) * cell * cell) > cfg.max_area_ratio and depth < cfg.max_depth and len(points) >= 8:
         _, labels = kmeans2(points, 2, minit="++", seed=np.random.default_rng(0))
         parts = [points[labels == k] for k in (0, 1)]

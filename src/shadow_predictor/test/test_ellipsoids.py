@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
-from shadow_predictor.ellipsoids import coverage_and_area, extract_obstacles
+from shadow_predictor.ellipsoids import ExtractionConfig, coverage_and_area, extract_obstacles
 from shadow_predictor.raster import Raster
 
 
@@ -27,6 +27,11 @@ def test_pca_recovers_a_rasterised_ellipse(centre, a, b, yaw):
     err = (o.yaw - yaw + np.pi / 2) % np.pi - np.pi / 2  # an ellipse's axis has no sign
     assert abs(err) * a <= cell  # the end of the major axis within a cell
     assert list(o.exponents[:2]) == [1.0, 1.0]  # an ellipse, not the boxy section
+    (boxy,) = extract_obstacles(grid.like(ellipse_mask(grid, centre, a, b, yaw)), BOXY)
+    assert list(boxy.exponents[:2]) == [1.0, 1.0]  # still the ellipse, with the boxy section allowed
+
+
+BOXY = ExtractionConfig(boxy=True)
 
 
 def rectangle_mask(grid: Raster, centre, a, b, yaw) -> np.ndarray:
@@ -42,8 +47,10 @@ def test_a_rectangle_gets_the_boxy_section(a, b, yaw):
     cell = 0.5
     grid = Raster(np.zeros((200, 200)), (0.0, 0.0), cell)
     mask = grid.like(rectangle_mask(grid, (50.0, 50.0), a, b, yaw))
-    (o,) = extract_obstacles(mask)
+    (o,) = extract_obstacles(mask, BOXY)
     assert list(o.exponents[:2]) == [2.0, 2.0]
+    (ellipse,) = extract_obstacles(mask)  # the default: ellipses only
+    assert list(ellipse.exponents[:2]) == [1.0, 1.0]
     err = (o.yaw - yaw + np.pi / 2) % np.pi - np.pi / 2
     assert abs(err) * a <= 2 * cell
     # |u/a|^4 + |v/b|^4 ≤ 1 misses the corners: 7 % of a square outside the unit section, so its
@@ -58,7 +65,7 @@ def test_two_bank_shadows_leave_their_channel_open():
     cell = 2.0
     grid = Raster(np.zeros((60, 100)), (-100.0, -60.0), cell)
     mask = rectangle_mask(grid, (0.0, 31.0), 24.0, 19.0, 0.0) | rectangle_mask(grid, (0.0, -31.0), 24.0, 19.0, 0.0)
-    obstacles = ObstacleArrays.from_obstacles(extract_obstacles(grid.like(mask)))
+    obstacles = ObstacleArrays.from_obstacles(extract_obstacles(grid.like(mask), BOXY))
     xs = np.linspace(-24.0, 24.0, 97)
     for y in (-8.0, 0.0, 8.0):  # ±8 m: the channel less 4 m on either side
         pts = np.column_stack((xs, np.full_like(xs, y), np.full_like(xs, 80.0)))
