@@ -5,9 +5,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from glintguard_sim.image_shadows import ImagePerception, centreline_poses, survey_iou
+from glintguard_sim.closed_loop import MASKS_ONLY_SUN
+from glintguard_sim.image_shadows import ImagePerception, ObservedShadows, centreline_poses, survey_iou
 from glintguard_sim.render import FULL_SCALE_DN, RenderConfig
 from glintguard_sim.scenario import generate
+from shadow_predictor.core import ShadowPredictorCore
 
 SEED = 130  # the segmentation was tuned on physical seeds 0–9 and reported on 100–119
 # a frame every 10 m at 10 m/s (1 s), as in the report: the camera gives 5 per second, and the sunlit
@@ -45,3 +47,25 @@ def test_shadows_segmented_from_rendered_images_overlap_the_truth(scenario, rend
 def test_at_dfaa_s_40_m_floor_the_score_holds(scenario):
     score = survey_iou(scenario, replace(RenderConfig(), seed=SEED), altitude=40.0, step_m=10.0)
     assert score.iou >= 0.8, score
+
+
+def test_camera_perception_of_an_ellipsoid_family_is_its_truth_in_the_footprint():
+    """The narrow family's bank shadows seen by the camera mid-channel: shadow on both sides of the
+    centre line and none in the channel, each cell as the truth has it; the predictor keeps the water's."""
+    narrow = generate("narrow", 1)
+    observed = ObservedShadows(narrow, "camera")
+    p = np.append(narrow.river.point_at(0.5 * narrow.river.length), 100.0)
+    mask = observed.mask(0.0, p, 0.0)
+
+    def cells(raster):
+        gx, gy = np.meshgrid(*raster.centres())
+        return np.column_stack((gx[raster.data], gy[raster.data]))
+
+    lateral = narrow.river.project(cells(mask)).lateral
+    assert np.any(lateral > 0) and np.any(lateral < 0) and np.all(np.abs(lateral) >= 11.0)
+    assert np.all(observed.camera.truth(cells(mask), 0.0))
+    kept = ShadowPredictorCore(observed.grid).step(0.0, MASKS_ONLY_SUN, observed=mask).shadow.mask
+    proj = narrow.river.project(cells(kept))
+    assert 0 < len(proj.s) < len(lateral) and np.all(np.abs(proj.lateral) <= proj.half_width + 1.5)
+    with pytest.raises(ValueError, match="physical"):
+        ObservedShadows(narrow, "image")
