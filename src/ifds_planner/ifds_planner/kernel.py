@@ -301,7 +301,8 @@ def rollout_score(p0, v0, scale, rho, sigma, theta, switches, obstacles, look_d,
     lo, hi = window(arc, s0, window_half_length)
     seg0, s_0, lat0 = project(p0[0], p0[1], -1, lo, hi, cl, tang, seglen, arc)
     bank = cp.bank_margin >= 0.0  # BankCritic: no further beyond the banks (less the margin) than now
-    bank_limit = max(abs(lat0) - _half_width(s_0, lo + seg0, arc, hw) + cp.bank_margin, 0.0) + 1e-9
+    bank_limit = max(abs(lat0) - _half_width(s_0, lo + seg0, arc, hw) + cp.bank_margin, 0.0) + 1e-9 if bank \
+        else np.inf
     work, gam, ratio = np.empty((n_obs, 8)), np.empty(n_obs), np.empty(n_obs)
     for c in range(n_cand):
         px, py, pz = p0[0], p0[1], p0[2]

@@ -81,8 +81,9 @@ def _section(q: np.ndarray, spread: np.ndarray, cell: float, cfg: ExtractionConf
     if cfg.boxy:
         box = np.maximum(np.sqrt(3.0) * spread, cell / 2.0)
         box = _grown(box, ((q[:, 0] / box[0]) ** 4 + (q[:, 1] / box[1]) ** 4) ** 0.25, cell, cfg.coverage)
-        if BOXY_AREA * box[0] * box[1] * cfg.boxy_gain < best[2]:
-            best = (2.0, box, BOXY_AREA * box[0] * box[1])
+        area = BOXY_AREA * box[0] * box[1]
+        if area * cfg.boxy_gain < best[2]:
+            best = (2.0, box, area)
     return best
 
 
