@@ -1,8 +1,9 @@
 """Ctrl-C at arbitrary instants of the compiled nodes' busy cycles (the MPC's and the DFAA's numba
-kernels): exit code 0 and no traceback every time. A SIGINT that lands inside a compiled call comes
-out of numba's dispatcher as a SystemError caused by the KeyboardInterrupt; before
-``node_params.interrupted`` the planner died with exit code 1 in the 3rd restart of one try and
-the 2nd of another here, and failed CI at the end of a launch (test_flight_images)."""
+kernels): exit code 0 and no traceback every time. With Python's KeyboardInterrupt, a SIGINT landed
+wherever the main thread was: inside a compiled call it came out of numba as a SystemError, inside
+rclpy's take_message as pybind11's RuntimeError("Unable to convert call argument") (CI failed so in
+the 2nd and 3rd restarts), inside rclpy's Task constructor as a traceback at exit.
+``node_params.SigintFlag`` only records the signal, and rclpy's own handler ends the spin."""
 
 from __future__ import annotations
 

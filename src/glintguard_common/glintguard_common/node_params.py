@@ -12,11 +12,12 @@ holds the logic, tested here:
 * ``update``: validates a run-time change by rebuilding the config — refused
   if read-only or invalid, with the reason;
 * ``qos_profile``: a glintguard_common.topics QoS as an rclpy QoSProfile;
-* ``run``: every node's main (Jazzy's init / spin / shutdown).
+* ``run``: every node's main (Jazzy's init / spin / shutdown), a Ctrl-C at any instant a clean exit.
 """
 
 from __future__ import annotations
 
+import signal
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
@@ -86,31 +87,45 @@ def qos_profile(spec: QosSpec, qos):
         durability=qos.DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local else qos.DurabilityPolicy.VOLATILE)
 
 
-def interrupted(err: BaseException | None) -> bool:
-    """Does ``err`` come from a Ctrl-C? A SIGINT that lands while compiled code runs (numba calls
-    back into Python, e.g. to unpickle a constant) comes out as a SystemError ("returned a result
-    with an exception set") whose cause is the KeyboardInterrupt."""
-    while err is not None:
-        if isinstance(err, KeyboardInterrupt):
-            return True
-        err = err.__cause__ or err.__context__
-    return False
+class SigintFlag:
+    """A SIGINT handler that only records the signal, instead of Python's KeyboardInterrupt.
+
+    Installed before ``rclpy.init``: rclpy's own handler, which runs first, shuts the context down
+    and wakes the executor, so that spin ends with ExternalShutdownException between callbacks. A
+    KeyboardInterrupt instead lands at whatever bytecode runs: inside pybind11's conversion in
+    ``take_message`` it came out as RuntimeError("Unable to convert call argument ...") with no
+    trace of the interrupt (CI, test_shutdown), inside a compiled cycle as numba's SystemError, and
+    inside rclpy's Task constructor as a traceback printed at exit."""
+
+    def __init__(self) -> None:
+        self.received = False
+
+    def __call__(self, signum: int, frame: Any) -> None:
+        self.received = True
+
+    @classmethod
+    def install(cls) -> SigintFlag:
+        flag = cls()
+        signal.signal(signal.SIGINT, flag)
+        return flag
 
 
 def run(make_node, rclpy, args=None) -> None:
     """Init, spin ``make_node()`` until Ctrl-C (SIGINT) or an external shutdown, then destroy it and
     shut down: exit code 0, no traceback. ``rclpy``: the rclpy module."""
+    sigint = SigintFlag.install()
     rclpy.init(args=args)
-    node = make_node()
+    node = None
     try:
+        node = make_node()  # a Ctrl-C during a long construction (the kernels' warm-up) is caught too
         rclpy.spin(node)
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
-    except Exception as err:
-        # SIGINT inside a compiled planner or DFAA cycle, or the context shut down by SIGINT while the
-        # executor was taking a message (both seen at a launch's end); anything else is a real error
-        if not (interrupted(err) or (isinstance(err, RuntimeError) and not rclpy.ok())):
+    except Exception:
+        # whatever a Ctrl-C or a shut-down context breaks on the way out; anything else is a real error
+        if not (sigint.received or not rclpy.ok()):
             raise
     finally:
-        node.destroy_node()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()

@@ -1,5 +1,9 @@
 """Envelope, state validation, parameter files, camera geometry and river projection."""
 
+import os
+import signal
+import time
+
 import numpy as np
 import pytest
 
@@ -124,42 +128,18 @@ def test_one_point_projects_exactly_as_in_a_batch():
     assert river.project(points[0]).s.shape == () and river.project(points[:1]).tangent.shape == (1, 2)
 
 
-
-def _raised(make) -> BaseException:
+def test_the_sigint_flag_records_the_signal_and_raises_nothing():
+    """A real SIGINT to this process: no KeyboardInterrupt (rclpy's handler ends the spin), the
+    flag set. Python runs the handler between bytecodes of the main thread, within the sleeps."""
+    previous = signal.getsignal(signal.SIGINT)
     try:
-        make()
-    except BaseException as err:  # noqa: BLE001 (the test inspects what was raised)
-        return err
-    raise AssertionError("nothing raised")
-
-
-def _raise(kind) -> None:
-    raise kind
-
-
-def _ctrl_c_in_compiled_code() -> None:
-    try:
-        raise KeyboardInterrupt
-    except KeyboardInterrupt as ki:  # as numba's dispatcher reports a SIGINT during a compiled call
-        raise SystemError("CPUDispatcher(<function f>) returned a result with an exception set") from ki
-
-
-def _error_while_handling_ctrl_c() -> None:
-    try:
-        raise KeyboardInterrupt
-    except KeyboardInterrupt:
-        raise RuntimeError("context is invalid") from None  # the KeyboardInterrupt stays its __context__
-
-
-def _error_while_handling_another() -> None:
-    try:
-        raise ValueError("first")
-    except ValueError:
-        raise RuntimeError("second")  # noqa: B904 (an implicit __context__ on purpose)
-
-
-@pytest.mark.parametrize("make, expected", [
-    (lambda: _raise(KeyboardInterrupt), True), (_ctrl_c_in_compiled_code, True), (_error_while_handling_ctrl_c, True),
-    (lambda: _raise(ValueError), False), (_error_while_handling_another, False)])
-def test_an_error_counts_as_a_ctrl_c_only_with_a_keyboard_interrupt_in_its_chain(make, expected):
-    assert node_params.interrupted(_raised(make)) is expected
+        flag = node_params.SigintFlag.install()
+        assert not flag.received
+        os.kill(os.getpid(), signal.SIGINT)
+        for _ in range(1000):
+            if flag.received:
+                break
+            time.sleep(0.001)
+        assert flag.received
+    finally:
+        signal.signal(signal.SIGINT, previous)
