@@ -226,3 +226,11 @@ def finite(rows: np.ndarray) -> bool:
 def horizontal_drift(history: list, since: float) -> float:
     pts = np.array([p[:2] for t, _m, p in history if t >= since and p is not None])
     return float(np.max(np.linalg.norm(pts - pts[0], axis=1))) if len(pts) > 1 else math.nan
+
+
+def entry_speed(history: list, since: float, window_s: float) -> float:
+    """The mean horizontal speed [m/s] over the first ``window_s`` of ``history`` after ``since``."""
+    pts = [(t, p[:2]) for t, _m, p in history if since <= t <= since + window_s and p is not None]
+    if len(pts) < 2 or pts[-1][0] <= pts[0][0]:
+        return math.nan
+    return float(np.linalg.norm(pts[-1][1] - pts[0][1]) / (pts[-1][0] - pts[0][0]))

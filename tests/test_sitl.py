@@ -29,7 +29,7 @@ from glintguard_sim.fly import FlyConfig, fly
 from glintguard_sim.sitl_campaign import mission
 from sim_bridge.safety import Geofence
 
-from .sitl_harness import Commander, GroundStation, Proxy, finite, horizontal_drift
+from .sitl_harness import Commander, GroundStation, Proxy, entry_speed, finite, horizontal_drift
 
 pytestmark = pytest.mark.live
 AVAILABLE = sitl.available()
@@ -81,6 +81,7 @@ def test_with_the_whole_pipeline_gone_the_autopilot_holds(vehicle):
     # PX4 notices after COM_OF_LOSS_T (1 s) and holds; ArduPilot's GUIDED stops after GUID_TIMEOUT (set to 1 s)
     gcs.poll(7.0)
     travelled = horizontal_drift(gcs.history, gone)
+    entry = entry_speed(gcs.history, gone, 0.5)
     since = time.monotonic()
     gcs.poll(3.0)
     z = [p[2] for t, _m, p in gcs.history if t >= since and p is not None]
@@ -88,7 +89,9 @@ def test_with_the_whole_pipeline_gone_the_autopilot_holds(vehicle):
     # at rest (PX4's Hold creeps back to its hold point at ~0.5 m/s)
     assert np.linalg.norm(gcs.velocity[:2]) < 1.0 and horizontal_drift(gcs.history, since) < 2.5
     assert np.ptp(z) < 1.0  # holding its altitude, not descending
-    assert travelled < 20.0  # ~1 s on at cruise speed, then braking (3 s on, 27 m, with ArduPilot's default)
+    # on at the entry speed for the 1 s timeout and up to 0.5 s of detection, then braking at no less than
+    # 2.5 m/s² (both set up to 3–5 m/s²), +2 m: 25 m from cruise speed; ArduPilot's default 3 s, 39 m
+    assert travelled < entry * 1.5 + entry**2 / (2 * 2.5) + 2.0, (travelled, entry)
 
 
 def test_planner_killed_the_bridge_holds_then_the_autopilot(vehicle):

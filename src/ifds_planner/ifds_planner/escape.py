@@ -23,6 +23,15 @@ seed 18, docs/results.md). Of the commands it picks
    reference flow, with ``keep_bonus_m`` for the last cycle's command, so that the escape does not
    flip between equal choices.
 
+With the MPC's bank constraint (``bank``: the river and the margin inside its banks), a key comes
+before these: the commands that stay over the water (no further beyond that line than the UAV is
+now, as ``critics.BankCritic``) and out of every perceived shadow (clearance ≥ 0) come first.
+The land is thus the way out only when the water has none: the perceived shadows are cut to the
+water, so the most clearance always lies over the land, where the escape led the UAV off the
+water in the narrow channel (the ROS narrow flight, docs/results.md); and a cloud shadow that
+crosses the whole channel is still passed over the land (treating the land as a shadow lost
+physical seeds 111 and 115).
+
 The UAV thus slows in front of a shadow that blocks the way, turns back from one that comes at it,
 and outruns one that overtakes it; the MPC takes over as soon as it has a feasible candidate. The
 slowest command is a crawl, not a stop: a velocity through zero turns its heading at once, and
@@ -36,6 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from glintguard_common.river import River
 from glintguard_common.state import FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
 from ifds_planner.plan import predicted_step
@@ -73,9 +83,12 @@ def clearance(paths: np.ndarray, obs: ObstacleArrays, t: np.ndarray) -> np.ndarr
 
 
 class Escape:
-    def __init__(self, envelope: FlightEnvelope, config: EscapeConfig | None = None) -> None:
+    def __init__(self, envelope: FlightEnvelope, config: EscapeConfig | None = None,
+                 bank: tuple[River, float] | None = None) -> None:
+        """``bank``: (the river, the margin [m] inside its banks): the water first (module doc)."""
         self.envelope = envelope
         self.config = config or EscapeConfig()
+        self.bank = bank
         c = self.config
         psi = 2.0 * np.pi * np.arange(c.headings) / c.headings
         speeds = sorted({min(s * envelope.cruise_speed, envelope.max_speed) for s in c.speeds})
@@ -103,6 +116,16 @@ class Escape:
             pos[:, i + 1] = pos[:, i] + vel[:, i + 1] * env.dt
         return pos, vel
 
+    def _over_water(self, pos: np.ndarray) -> np.ndarray:
+        """(C,) whether each rollout (C, M+1, 3) gets no further beyond the bank line than its start
+        (all True without ``bank``)."""
+        if self.bank is None:
+            return np.ones(len(pos), dtype=bool)
+        river, margin = self.bank
+        proj = river.project(pos[:, :, :2].reshape(-1, 2))
+        excess = (np.abs(proj.lateral) - proj.half_width + margin).reshape(pos.shape[:2])
+        return np.all(excess[:, 1:] <= np.maximum(excess[:, :1], 0.0) + 1e-9, axis=1)
+
     def plan(self, state: UAVState, obs: ObstacleArrays, reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The escape's first velocity and its predicted path (M+1, 3). ``reference`` is the reference
         flow's velocity at the UAV: progress is measured along it, and its vertical part (the altitude
@@ -116,6 +139,7 @@ class Escape:
         progress = (pos[:, -1, :2] - state.position[:2]) @ ahead
         if self._last is not None:
             progress[self._last] += self.config.keep_bonus_m
-        best = int(np.lexsort((-progress, -depth, -safe))[0])
+        water_first = self._over_water(pos) & (np.min(steps, axis=1) >= 0.0)
+        best = int(np.lexsort((-progress, -depth, -safe, ~water_first))[0])
         self._last = best
         return vel[best, 1], pos[best]

@@ -158,7 +158,7 @@ class IfdsMpcPlanner:
         self._grid = np.array(list(itertools.product([c.rho * r for r in c.rho_scales], c.sigma_values,
                                                      c.speed_scales)))
         self._kernel = CompiledCycle(self) if c.compiled else None
-        self._escape = Escape(envelope)
+        self._escape = Escape(envelope, bank=(field.river, c.bank_margin_m) if c.bank_constraint else None)
         self._grids: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None

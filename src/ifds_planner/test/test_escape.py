@@ -4,6 +4,7 @@ it cannot pass, against geometry and kinematics worked out by hand."""
 import numpy as np
 import pytest
 
+from glintguard_common.river import River
 from glintguard_common.state import FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
 from ifds_planner.escape import Escape, EscapeConfig, clearance
@@ -99,6 +100,41 @@ def test_the_escape_keeps_its_command_between_equal_choices():
     v1, _ = escape.plan(uav(), obs, AHEAD)
     v2, _ = escape.plan(UAVState(0.1, [101.0, 0.01 * np.sign(v1[1]), 100.0], v1, 0.0), obs, AHEAD)
     assert np.sign(v2[1]) == np.sign(v1[1]) != 0
+
+
+RIVER = River(np.array([[0.0, 0.0], [400.0, 0.0]]), np.array([30.0, 30.0]))  # 60 m wide along +x
+
+
+def wall(x, vx=0.0):
+    """A shadow across the whole river (the water's width, 6 m along it), cut by the banks as the
+    predictor cuts what it sees, with the safety margin."""
+    return SuperEllipsoid(center=[x, 0.0, 100.0], semi_axes=[3.0, 30.0, 300.0], exponents=[2, 2, 1],
+                          velocity=[vx, 0.0, 0.0])
+
+
+def test_with_the_bank_constraint_the_escape_stays_over_the_water_while_the_water_has_a_way_out():
+    """A shadow across the river 27 m ahead of a UAV 10 m from the north bank: unconstrained, the
+    escape keeps its full margin and its progress round the shadow's end over the land (the
+    premise); kept to the water it keeps the full margin over the water, back from the shadow."""
+    obs = ObstacleArrays.from_obstacles([wall(130.0)]).with_margin(6.0)
+    start = UAVState(0.0, [100.0, 20.0, 100.0], [10.0, 0.0, 0.0], 0.0)
+    _, free = Escape(ENV).plan(start, obs, AHEAD)
+    _, kept = Escape(ENV, bank=(RIVER, 0.0)).plan(start, obs, AHEAD)
+    assert np.max(free[:, 1]) > 30.0  # over the land
+    assert np.all(RIVER.contains(kept[:, :2]))
+    assert np.min(clearance(kept[None, 1:], obs, ENV.dt * np.arange(1, len(kept)))) == pytest.approx(6.0)
+
+
+def test_with_the_bank_constraint_the_escape_takes_the_land_when_the_water_has_no_way_out():
+    """Two shadows across the river close on a hovering UAV from 22 m ahead and behind at 6 m/s:
+    they meet over it within 3.7 s, and no command over the water stays out. The 10 m to the bank
+    and past the shadows' ends is the way out, with the bank constraint too."""
+    obs = ObstacleArrays.from_obstacles([wall(125.0, -6.0), wall(75.0, 6.0)]).with_margin(6.0)
+    start = UAVState(0.0, [100.0, 20.0, 100.0], [0.0, 0.0, 0.0], 0.0)
+    _, path = Escape(ENV, bank=(RIVER, 0.0)).plan(start, obs, AHEAD)
+    assert np.max(path[:, 1]) > 30.0
+    c, a = obs.at(ENV.dt * np.arange(len(path)))
+    assert np.all(gamma(path, obs, center=c, axes=a / obs.expansion) > 1.0)  # never in either shadow
 
 
 def test_escape_config_refuses_a_stop_and_nonsense():
