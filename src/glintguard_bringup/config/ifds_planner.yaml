@@ -36,7 +36,7 @@ ifds_planner:
       hold_fallback_heading: false
       escape: true
       latch_gamma: 4.0
-      bank_constraint: false  # true: the planned path stays over the water, bank_margin_m inside the banks
+      bank_constraint: true  # the planned path stays over the water, bank_margin_m inside the banks (false: land allowed)
       bank_margin_m: 0.0
       compiled: true
       refine_rounds: 0

@@ -90,7 +90,7 @@ class MPCConfig:
     hold_fallback_heading: bool = False  # True: hold the heading fallback's first heading (see module doc)
     escape: bool = True  # the fallback is the escape manoeuvre (see module doc); False: the heading fallback
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
-    bank_constraint: bool = False  # True: the planned path stays over the water (critics.BankCritic)
+    bank_constraint: bool = True  # the planned path stays over the water (critics.BankCritic; False: land allowed)
     bank_margin_m: float = 0.0  # … this far inside the banks
     compiled: bool = True  # the numba cycle (ifds_planner.kernel); False: the numpy reference below
     refine_rounds: int = 0  # CEM rounds around the grid's winner (ifds_planner.refine); 0: the grid only
