@@ -141,7 +141,9 @@ def horizon_plot(rows: list[dict], path: Path) -> None:
     mean = np.array([r["mean_step_ms"] for r in rows])
     p95 = np.array([r["p95_step_ms"] for r in rows])
     ax.bar(n, mean, width=3.0, color="lightsteelblue", label="step time (bar: mean, whisker: p95)")
-    ax.errorbar(n, mean, yerr=[np.zeros_like(mean), p95 - mean], fmt="none", ecolor="0.4", capsize=3)
+    # a few slow cycles (the escape's) can lift the mean above the p95: then no whisker
+    ax.errorbar(n, mean, yerr=[np.zeros_like(mean), np.maximum(p95 - mean, 0.0)], fmt="none", ecolor="0.4",
+                capsize=3)
     ax.set_xlabel("prediction horizon N")
     ax.set_ylabel("computation time per step [ms]")
     ax2 = ax.twinx()
