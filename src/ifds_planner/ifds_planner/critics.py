@@ -126,6 +126,12 @@ class EnvelopeCritic:
         return np.where(bad, np.inf, 0.0)
 
 
+def no_further_out(excess: np.ndarray) -> np.ndarray:
+    """(C,) whether each path's excess (C, M+1) [m beyond a limit, ≤ 0 within it] stays within the
+    limit or, from a start beyond it, gets no further out: the bank rule of BankCritic and the escape."""
+    return np.all(excess[:, 1:] <= np.maximum(excess[:, :1], 0.0) + 1e-9, axis=1)
+
+
 @dataclass(frozen=True)
 class BankCritic:
     """The river's banks as a hard limit (0 or ∞), part of the safe set X_safe of Assumption 4: a
@@ -137,9 +143,7 @@ class BankCritic:
     margin: float = 0.0
 
     def score(self, r: Rollout) -> np.ndarray:
-        excess = r.outside + self.margin
-        bad = np.any(excess[:, 1:] > np.maximum(excess[:, :1], 0.0) + 1e-9, axis=1)
-        return np.where(bad, np.inf, 0.0)
+        return np.where(no_further_out(r.outside + self.margin), 0.0, np.inf)
 
 
 @dataclass(frozen=True)

@@ -25,7 +25,8 @@ seed 18, docs/results.md). Of the commands it picks
 
 With the MPC's bank constraint (``bank``: the river and the margin inside its banks), a key comes
 before these: the commands that stay over the water (no further beyond that line than the UAV is
-now, as ``critics.BankCritic``) and out of every perceived shadow (clearance ≥ 0) come first.
+now: ``critics.no_further_out``, the MPC's bank rule) and out of every perceived shadow
+(clearance ≥ 0) come first.
 The land is thus the way out only when the water has none: the perceived shadows are cut to the
 water, so the most clearance always lies over the land, where the escape led the UAV off the
 water in the narrow channel (the ROS narrow flight, docs/results.md); and a cloud shadow that
@@ -48,6 +49,7 @@ import numpy as np
 from glintguard_common.river import River
 from glintguard_common.state import FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, gamma
+from ifds_planner.critics import no_further_out
 from ifds_planner.plan import predicted_step
 
 
@@ -123,8 +125,7 @@ class Escape:
             return np.ones(len(pos), dtype=bool)
         river, margin = self.bank
         proj = river.project(pos[:, :, :2].reshape(-1, 2))
-        excess = (np.abs(proj.lateral) - proj.half_width + margin).reshape(pos.shape[:2])
-        return np.all(excess[:, 1:] <= np.maximum(excess[:, :1], 0.0) + 1e-9, axis=1)
+        return no_further_out((np.abs(proj.lateral) - proj.half_width + margin).reshape(pos.shape[:2]))
 
     def plan(self, state: UAVState, obs: ObstacleArrays, reference: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The escape's first velocity and its predicted path (M+1, 3). ``reference`` is the reference
