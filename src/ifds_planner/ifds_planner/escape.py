@@ -23,15 +23,15 @@ seed 18, docs/results.md). Of the commands it picks
    reference flow, with ``keep_bonus_m`` for the last cycle's command, so that the escape does not
    flip between equal choices.
 
-With the MPC's bank constraint (``bank``: the river and the margin inside its banks), a key comes
-before these: the commands that stay over the water (no further beyond that line than the UAV is
+With the MPC's bank constraint (``bank``: the river and the margin inside its banks), the water
+comes first: of the commands that stay over the water (no further beyond that line than the UAV is
 now: ``critics.no_further_out``, the MPC's bank rule) and out of every perceived shadow
-(clearance ≥ 0) come first.
-The land is thus the way out only when the water has none: the perceived shadows are cut to the
-water, so the most clearance always lies over the land, where the escape led the UAV off the
-water in the narrow channel (the ROS narrow flight, docs/results.md); and a cloud shadow that
-crosses the whole channel is still passed over the land (treating the land as a shadow lost
-physical seeds 111 and 115).
+(clearance ≥ 0), the best by the keys above is flown, unless a command over the land keeps
+``land_gain_m`` more clearance. The perceived shadows are cut to the water, so the most clearance
+always lies over the land, where the escape led the UAV off the water in the narrow channel (the
+ROS narrow flight, docs/results.md); the water strictly first kept dense seed 22 at 1.7 m from a
+shadow beside a bank that offered 3.6 m; a cloud shadow that crosses the whole channel is still
+passed over the land (treating the land as a shadow lost physical seeds 111 and 115).
 
 The UAV thus slows in front of a shadow that blocks the way, turns back from one that comes at it,
 and outruns one that overtakes it; the MPC takes over as soon as it has a feasible candidate. The
@@ -60,12 +60,13 @@ class EscapeConfig:
     horizon_s: float = 5.0  # a stop from V0 takes V0/a_max (2.5 s on the calibrated copter)
     clearance_step_m: float = 1.0  # clearances within the same step of this size are equal
     keep_bonus_m: float = 2.0  # progress credited to the last cycle's command
+    land_gain_m: float = 2.0  # with the bank: the land only for this much more clearance than the water
 
     def __post_init__(self) -> None:
         if self.headings < 1 or not self.speeds or min(self.speeds) <= 0 or self.horizon_s <= 0:
             raise ValueError("the escape needs headings >= 1, positive speeds and a positive horizon")
-        if self.clearance_step_m <= 0 or self.keep_bonus_m < 0:
-            raise ValueError("clearance_step_m must be positive and keep_bonus_m >= 0")
+        if self.clearance_step_m <= 0 or self.keep_bonus_m < 0 or self.land_gain_m < 0:
+            raise ValueError("clearance_step_m must be positive, keep_bonus_m and land_gain_m >= 0")
 
 
 def clearance(paths: np.ndarray, obs: ObstacleArrays, t: np.ndarray) -> np.ndarray:
@@ -140,7 +141,10 @@ class Escape:
         progress = (pos[:, -1, :2] - state.position[:2]) @ ahead
         if self._last is not None:
             progress[self._last] += self.config.keep_bonus_m
-        water_first = self._over_water(pos) & (np.min(steps, axis=1) >= 0.0)
-        best = int(np.lexsort((-progress, -depth, -safe, ~water_first))[0])
+        order = np.lexsort((-progress, -depth, -safe))
+        water = order[(self._over_water(pos) & (np.min(steps, axis=1) >= 0.0))[order]]
+        best = int(order[0])
+        if len(water) and safe[best] < safe[water[0]] + self.config.land_gain_m / self.config.clearance_step_m:
+            best = int(water[0])
         self._last = best
         return vel[best, 1], pos[best]

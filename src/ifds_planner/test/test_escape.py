@@ -137,7 +137,26 @@ def test_with_the_bank_constraint_the_escape_takes_the_land_when_the_water_has_n
     assert np.all(gamma(path, obs, center=c, axes=a / obs.expansion) > 1.0)  # never in either shadow
 
 
+def test_with_the_bank_constraint_the_escape_takes_the_land_when_it_buys_more_than_the_gain():
+    """A round cloud shadow 6 m south of a hovering UAV drifts north at 4 m/s toward the bank 6 m
+    beyond it. Over the water the UAV can only run along the bank, and the shadow comes within about
+    1 m (the premise); north over the land it keeps more than ``land_gain_m`` more, and takes it."""
+    obs = disc(100.0, 8.0, 10.0, velocity=(0.0, 4.0, 0.0))
+    start = UAVState(0.0, [100.0, 24.0, 100.0], [0.0, 0.0, 0.0], 0.0)
+    times = ENV.dt * np.arange(1, 1 + round(EscapeConfig().horizon_s / ENV.dt))
+
+    def least(path):
+        return float(np.min(clearance(path[None, 1:], obs, times)))
+
+    _, water = Escape(ENV, EscapeConfig(land_gain_m=np.inf), bank=(RIVER, 0.0)).plan(start, obs, AHEAD)
+    _, land = Escape(ENV, bank=(RIVER, 0.0)).plan(start, obs, AHEAD)
+    assert np.all(RIVER.contains(water[:, :2])) and 0.0 <= least(water) < 2.0
+    assert np.max(land[:, 1]) > 30.0
+    assert least(land) >= least(water) + EscapeConfig().land_gain_m - EscapeConfig().clearance_step_m
+
+
 def test_escape_config_refuses_a_stop_and_nonsense():
-    for bad in ({"speeds": (0.0, 1.0)}, {"headings": 0}, {"horizon_s": 0.0}, {"clearance_step_m": 0.0}):
+    for bad in ({"speeds": (0.0, 1.0)}, {"headings": 0}, {"horizon_s": 0.0}, {"clearance_step_m": 0.0},
+                {"land_gain_m": -1.0}):
         with pytest.raises(ValueError):
             EscapeConfig(**bad)
