@@ -135,14 +135,15 @@ class Escape:
         desired = np.column_stack((self._commands, np.full(len(self._commands), reference[2])))
         pos, vel = self.rollout(state, desired)
         steps = clearance(pos[:, 1:], obs, self.envelope.dt * np.arange(1, pos.shape[1]))
-        safe = np.floor(np.min(steps, axis=1) / self.config.clearance_step_m)
+        least = np.min(steps, axis=1)
+        safe = np.floor(least / self.config.clearance_step_m)
         depth = np.mean(np.minimum(steps, 0.0), axis=1)  # 0 for a path that stays out
         ahead = reference[:2] / max(float(np.linalg.norm(reference[:2])), 1e-9)
         progress = (pos[:, -1, :2] - state.position[:2]) @ ahead
         if self._last is not None:
             progress[self._last] += self.config.keep_bonus_m
         order = np.lexsort((-progress, -depth, -safe))
-        water = order[(self._over_water(pos) & (np.min(steps, axis=1) >= 0.0))[order]]
+        water = order[(self._over_water(pos) & (least >= 0.0))[order]]
         best = int(order[0])
         if len(water) and safe[best] < safe[water[0]] + self.config.land_gain_m / self.config.clearance_step_m:
             best = int(water[0])
