@@ -53,7 +53,8 @@ def _config(args: argparse.Namespace) -> SimConfig:
     cfg = SimConfig(noise_sigma_m=getattr(args, "noise_sigma", 0.0) or 0.0,
                     track_obstacles=getattr(args, "track", False), dfaa=not getattr(args, "no_dfaa", False),
                     vehicle=vehicle, centre_filter_gain=getattr(args, "centre_filter", 1.0),
-                    perception=getattr(args, "perception", "world"))
+                    perception=getattr(args, "perception", "world"),
+                    start_speed_m_s=getattr(args, "start_speed", None))
     if getattr(args, "config_dir", None):
         cfg = sim_config_from_yaml(args.config_dir, cfg)
     if getattr(args, "horizon", None):
@@ -83,6 +84,9 @@ def _common(p: argparse.ArgumentParser, runs: int) -> None:
     _vehicle(p)
     p.add_argument("--runs", type=_positive_int, default=runs, help="number of seeds (default %(default)s)")
     p.add_argument("--seed", type=int, default=0, help="first seed (default %(default)s)")
+    p.add_argument("--start-speed", type=float, default=None, metavar="M_S",
+                   help="speed along the river at the start (default: the cruise speed, as the paper; 0: from a "
+                        "hover, as the ROS and SITL flights after their take-off)")
     p.add_argument("--workers", type=_positive_int, default=default_workers(), help="worker processes")
     p.add_argument("--scheduler", default=None, metavar="tcp://HOST:8786",
                    help="run the seeds as tasks on this dask.distributed scheduler's cluster (docs/campaigns.md); "

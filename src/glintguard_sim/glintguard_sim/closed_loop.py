@@ -77,6 +77,7 @@ class SimConfig:
     field_gains: tuple[float, float] | None = None  # (χ_∞ [deg], L [m]) instead of CenterlineField's (tuning)
     centre_filter_gain: float = 1.0  # the planner core's α on obstacle centres (CoreConfig; 1: off)
     perception: str = "world"  # what the shadow predictor observes (image_shadows.ObservedShadows)
+    start_speed_m_s: float | None = None  # along the river at the start (None: the cruise speed; 0: a hover)
 
     def __post_init__(self) -> None:
         if self.vehicle not in VEHICLES:
@@ -89,6 +90,9 @@ class SimConfig:
             raise ValueError(f"unknown camera {self.camera!r}; choose from {sorted(CAMERAS)}")
         if self.perception not in PERCEPTIONS:
             raise ValueError(f"unknown perception {self.perception!r}; choose from {PERCEPTIONS}")
+        if self.start_speed_m_s is not None and not 0.0 <= self.start_speed_m_s <= self.envelope.max_speed:
+            raise ValueError(f"start_speed_m_s must lie in [0, {self.envelope.max_speed}] m/s, "
+                             f"got {self.start_speed_m_s}")
 
     def reference(self) -> SimConfig:
         """The same configuration with every compiled kernel replaced by its numpy reference (the
@@ -231,7 +235,7 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     planner = make_planner(algorithm, scenario, cfg)
     truth = scenario.obstacle_arrays()
     noise_rng = np.random.default_rng([FAMILIES.index(scenario.family), scenario.seed, 17])
-    start = initial_state(scenario, env.cruise_speed)
+    start = initial_state(scenario, env.cruise_speed if cfg.start_speed_m_s is None else cfg.start_speed_m_s)
     vehicle = CalibratedVehicle(CALIBRATED[cfg.vehicle], start, lead_s=CALIBRATED[cfg.vehicle].delay_s) \
         if cfg.vehicle in CALIBRATED else PointMassVehicle(env, start)
     steps = int(round(scenario.time_limit / env.dt))
