@@ -43,6 +43,17 @@ def test_a_start_from_a_hover_costs_the_acceleration_time_on_a_clear_river():
         SimConfig(start_speed_m_s=-1.0)
 
 
+@pytest.mark.parametrize(("family", "seed"), [("dense", 31), ("sparse", 2)])
+def test_a_start_from_a_hover_among_shadows_costs_little_more_than_the_acceleration(family, seed):
+    """From a hover, as the SITL flights start, the planner must not keep the slower speed scale it
+    took while both scales' rollouts began alike: 1.50× and 1.78× the flight time from the cruise
+    speed before the hysteresis let it return to V0 (docs/results.md), the acceleration costing ~2 %."""
+    scenario = generate(family, seed, SimConfig().envelope.cruise_speed)
+    cruise, rest = (run_episode(scenario, "ifds_mpc", SimConfig(start_speed_m_s=v)).metrics() for v in (None, 0.0))
+    assert cruise["success"] and rest["success"]
+    assert rest["flight_time_s"] < 1.1 * cruise["flight_time_s"]
+
+
 def _rows(path):
     with open(path) as fh:
         return [{k: v for k, v in r.items() if not k.endswith("step_ms")} for r in csv.DictReader(fh)]

@@ -186,7 +186,7 @@ class IfdsMpcPlanner:
 
     def candidates(self, state: UAVState, obs: ObstacleArrays) -> dict[str, np.ndarray]:
         """Parameter arrays rho, sigma, theta (C, K), speed (C,), and switches (C,): how
-        many of them differ from the base sides and the last cycle's (ρ, σ, speed)."""
+        many of them differ from the base sides and the last cycle's (ρ, σ, a slower speed)."""
         k = len(obs)
         base = natural_sides(state.position, self._heading_vector(state), obs.center)
         for j, oid in enumerate(obs.ids):
@@ -195,8 +195,10 @@ class IfdsMpcPlanner:
         theta = np.tile(base, (len(g), 1))
         theta[:, : flips.shape[1]] = np.mod(theta[:, : flips.shape[1]] + flips, 2 * np.pi)
         switches = np.sum(theta != base, axis=1)
-        if self._last is not None:
-            switches = switches + np.sum(g != self._last, axis=1)
+        if self._last is not None:  # a slower speed scale is a switch, a return to a faster one is not
+            changed = g != self._last
+            changed[:, 2] = g[:, 2] < self._last[2]
+            switches = switches + np.sum(changed, axis=1)
         return {"rho": np.repeat(g[:, :1], k, axis=1), "sigma": np.repeat(g[:, 1:2], k, axis=1),
                 "theta": theta, "speed": g[:, 2], "switches": switches, "grid": g}
 

@@ -29,12 +29,13 @@ def draw(rng: np.random.Generator, mean: dict[str, np.ndarray], shrink: float, n
 
 
 def changes(cand: dict[str, np.ndarray], last: dict[str, np.ndarray] | None) -> np.ndarray:
-    """A continuous switch count: how far (in halvings of ρ, σ; in 0.4 of the speed scale) each
-    candidate's parameters lie from the last cycle's, so that refined values do not wander per cycle."""
+    """A continuous switch count: how far (in halvings of ρ, σ; in 0.4 of the speed scale, slower only)
+    each candidate's parameters lie from the last cycle's, so that refined values do not wander per
+    cycle; a return to a faster speed is free, or the hysteresis would hold a slow-down for good."""
     if last is None:
         return np.zeros(len(cand["speed"]))
     return (np.sum(np.abs(np.log2(cand["rho"] / last["rho"])) + np.abs(np.log2(cand["sigma"] / last["sigma"])),
-                   axis=1) + np.abs(cand["speed"] - last["speed"]) / 0.4)
+                   axis=1) + np.maximum(last["speed"] - cand["speed"], 0.0) / 0.4)
 
 
 def refine(evaluate, params: dict[str, np.ndarray], best: int, cost: float, rng: np.random.Generator,

@@ -5,12 +5,13 @@ and reproducible as the grid's."""
 from types import SimpleNamespace
 
 import numpy as np
+import pytest
 
 from glintguard_common.state import FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.reference import CenterlineField
-from ifds_planner.refine import refine
+from ifds_planner.refine import changes, refine
 
 OPTIMUM = {"rho": np.array([3.0, 0.8]), "sigma": np.array([1.5, 2.5]), "speed": 0.85}
 
@@ -57,3 +58,12 @@ def test_a_refined_plan_is_feasible_no_costlier_than_the_grid_and_reproducible(s
     path = refined[0].predicted_path
     c, a = obs.at(env.dt * np.arange(len(path)))
     assert np.all(gamma(path, obs, center=c, axes=a) > 1.0) and np.all(np.isfinite(path))
+
+
+def test_slowing_down_is_a_switch_and_the_return_to_full_speed_is_not():
+    """The hysteresis keeps the MPC from chattering between speed scales, but must not hold a slower
+    one: from a hover both scales' rollouts start alike, and a paid return to V0 locked 0.6·V0."""
+    last = {"rho": np.array([[1.5]]), "sigma": np.array([[1.0]]), "speed": np.array([0.6])}
+    faster = {"rho": np.array([[1.5]]), "sigma": np.array([[1.0]]), "speed": np.array([1.0])}
+    assert changes(faster, last)[0] == 0.0
+    assert changes(last, faster)[0] == pytest.approx(1.0)  # 0.4 of the speed scale down: one switch
