@@ -5,10 +5,9 @@ import csv
 import numpy as np
 import pytest
 
-from glintguard_common.river import River
 from glintguard_sim.cli import main
 from glintguard_sim.closed_loop import SimConfig, run_episode
-from glintguard_sim.scenario import Scenario, generate
+from glintguard_sim.scenario import generate
 
 
 def test_ifds_mpc_flies_a_dense_scenario_safely():
@@ -27,13 +26,10 @@ def test_noise_is_seeded_by_the_scenario():
     np.testing.assert_allclose(a, b, rtol=0.0, atol=1e-9)
 
 
-def test_a_start_from_a_hover_costs_the_acceleration_time_on_a_clear_river():
+def test_a_start_from_a_hover_costs_the_acceleration_time_on_a_clear_river(straight_scenario):
     """From rest the UAV covers V0²/2a while accelerating, in V0/a: V0/2a later than from the cruise
     speed, if nothing else changes (no shadow: the planner's choices must not slow it any further)."""
-    x = np.linspace(0.0, 600.0, 61)
-    river = River(np.column_stack((x, np.zeros_like(x))), np.full_like(x, 60.0))
-    scenario = Scenario("sparse", 0, river, (), np.array([0.0, 0.0, 100.0]), np.array([600.0, 0.0, 100.0]),
-                        15.0, 100.0, 200.0)
+    scenario = straight_scenario()
     cruise, rest = (run_episode(scenario, "ifds_mpc", SimConfig(start_speed_m_s=v)) for v in (None, 0.0))
     env = SimConfig().envelope
     assert np.linalg.norm(rest.velocities[0]) == 0.0 and np.linalg.norm(cruise.velocities[0]) > 0.99 * env.cruise_speed

@@ -5,18 +5,10 @@ import numpy as np
 import pytest
 
 from glintguard_common.camera import PAPER_CAMERA
-from glintguard_common.river import River
 from glintguard_common.superellipsoid import SuperEllipsoid
-from glintguard_sim.scenario import Scenario, generate
+from glintguard_sim.scenario import generate
 from glintguard_sim.shadow_camera import FREE, SHADOW, UNKNOWN, ShadowCamera, ShadowCameraConfig
 from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
-
-
-def _straight(obstacles=()) -> Scenario:
-    x = np.linspace(0.0, 600.0, 61)
-    river = River(np.column_stack((x, np.zeros_like(x))), np.full_like(x, 60.0))
-    return Scenario("sparse", 0, river, tuple(obstacles), np.array([0.0, 0.0, 100.0]), np.array([600.0, 0.0, 100.0]),
-                    15.0, 100.0, 100.0)
 
 
 def _cells(camera: ShadowCamera, frame: np.ndarray, value: int) -> np.ndarray:
@@ -25,8 +17,8 @@ def _cells(camera: ShadowCamera, frame: np.ndarray, value: int) -> np.ndarray:
     return np.column_stack((xs[ix], ys[iy]))
 
 
-def test_the_frame_is_the_footprint_on_the_predictors_grid():
-    scenario = _straight()
+def test_the_frame_is_the_footprint_on_the_predictors_grid(straight_scenario):
+    scenario = straight_scenario()
     cam = ShadowCamera(scenario, ShadowCameraConfig(grid_cell_m=2.0))
     predictor = build_predictor_core(PredictorNodeConfig(grid_cell_m=2.0), scenario.river)
     assert cam.grid.same_grid(predictor.water)  # the predictor accepts the frames
@@ -38,10 +30,10 @@ def test_the_frame_is_the_footprint_on_the_predictors_grid():
     assert set(np.unique(frame)) == {UNKNOWN, FREE}  # no shadow in this river
 
 
-def test_shadow_cells_are_the_true_sections_inside_the_footprint():
+def test_shadow_cells_are_the_true_sections_inside_the_footprint(straight_scenario):
     o = SuperEllipsoid(center=[320.0, 10.0, 50.0], semi_axes=[12.0, 8.0, 60.0], exponents=[1.0, 1.0, 1.0],
                        velocity=[2.0, 0.0, 0.0])
-    cam = ShadowCamera(_straight([o]), ShadowCameraConfig())
+    cam = ShadowCamera(straight_scenario([o]), ShadowCameraConfig())
     for t in (0.0, 5.0):  # the column drifts 2 m/s east
         shadow = _cells(cam, cam.frame(t, np.array([300.0, 0.0, 100.0]), 0.0), SHADOW)
         centre = np.array([320.0 + 2.0 * t, 10.0])
@@ -68,8 +60,8 @@ def test_defects_come_at_their_configured_rates_and_are_seeded():
                for a, b in zip(frames[:20], [again.frame(0.0, pose, 0.0) for _ in range(20)], strict=True))
 
 
-def test_bad_poses_and_settings_are_errors():
-    cam = ShadowCamera(_straight(), ShadowCameraConfig())
+def test_bad_poses_and_settings_are_errors(straight_scenario):
+    cam = ShadowCamera(straight_scenario(), ShadowCameraConfig())
     with pytest.raises(ValueError):
         cam.frame(0.0, np.array([300.0, np.nan, 100.0]), 0.0)
     with pytest.raises(ValueError):
