@@ -48,3 +48,4 @@ def test_the_planner_flies_with_the_committed_budget_s_margins():
         assert (sim.safety_margin_m, sim.replan_distance_m) == (margin, replan) == \
             (m[f"{autopilot} calm"]["safety_margin_m"], m[f"{autopilot} calm"]["replan_distance_m"])
         assert replan < 0.5 * margin  # the re-anchor distance well under the margin
+
