@@ -17,13 +17,13 @@ def scene():
 
 def test_render_a_frame(benchmark, scene):
     perception, t, position, yaw = scene
-    frame = benchmark(perception.renderer.frame, t, position, yaw)
-    assert frame.image.shape == (150, 200, 4)
+    image, _ = benchmark(perception.renderer.frame, t, position, yaw)
+    assert image.shape == (150, 200, 4)
 
 
 def test_segment_a_frame(benchmark, scene):
     perception, t, position, yaw = scene
-    image = perception.renderer.frame(t, position, yaw).image
+    image, _ = perception.renderer.frame(t, position, yaw)
     r = perception.renderer
-    seg = benchmark(perception.core.step, image, r.pinhole, position, yaw, r.sun)  # co-registration included
+    seg = benchmark(perception.core.step, image, r.pinhole, position, yaw, r.sun)
     assert (seg.frame == 100).any()
