@@ -21,6 +21,7 @@ predictor is not replayed: its output is the recorded obstacles.
 
 from __future__ import annotations
 
+import math
 from contextlib import suppress
 from pathlib import Path
 
@@ -29,6 +30,7 @@ import numpy as np
 from dfaa_altitude.core import DfaaCore
 from glintguard_common import ros_convert as rc
 from glintguard_common.camera import CAMERAS
+from glintguard_common.superellipsoid import ObstacleArrays
 from glintguard_common.topics import ALTITUDE, MARKERS, OBSTACLES, ODOM, PATH, SETPOINT, STATUS
 from glintguard_sim.bags import BagWriter, read_bag, rosbags_types
 from glintguard_sim.closed_loop import SimConfig, make_planner, run_episode
@@ -103,12 +105,21 @@ class _Inputs:
                     self.by_stamp[kind][(msg.header.stamp.sec, msg.header.stamp.nanosec)] = convert[kind](msg)
 
     def restore(self, planner: PlannerCore, status) -> None:
+        """Give ``planner`` the inputs ``status`` names. A zero stamp that no message has names none (the
+        live tick had not heard one yet), so the replayed tick has none either, even when the bag logged
+        one before it; a stamp not recorded leaves the latest logged input."""
         for kind, stamp in (("odom", status.state_stamp), ("obstacles", status.obstacles_stamp),
                             ("altitude", status.altitude_stamp)):
-            value = self.by_stamp[kind].get((stamp.sec, stamp.nanosec))
-            if value is None:  # not named (a simulated bag) or not recorded: the latest logged one stays
+            key = (stamp.sec, stamp.nanosec)
+            value = self.by_stamp[kind].get(key)
+            if value is None and key == (0, 0):
+                if kind == "obstacles":
+                    planner.on_obstacles(ObstacleArrays.from_obstacles([]), -math.inf)
+                elif kind == "altitude":
+                    planner.on_altitude(None)
+            elif value is None:
                 continue
-            if kind == "odom":
+            elif kind == "odom":
                 planner.on_state(value)
             elif kind == "obstacles":
                 planner.on_obstacles(*value)

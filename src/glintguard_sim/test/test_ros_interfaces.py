@@ -11,10 +11,13 @@ from glintguard_common import ros_image as ri
 from glintguard_common.pinhole import Pinhole
 from glintguard_common.state import AltitudeCommand, Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
-from glintguard_common.topics import ALL, OBSTACLES, ODOM, SETPOINT
-from glintguard_sim.bags import bag_qos, msg_dir, read_bag, rosbags_types, typestore
+from glintguard_common.topics import ALL, ALTITUDE, OBSTACLES, ODOM, SETPOINT, STATUS
+from glintguard_sim.bags import BagWriter, bag_qos, msg_dir, read_bag, rosbags_types, typestore
+from glintguard_sim.closed_loop import SimConfig, initial_state, make_planner
 from glintguard_sim.record import record, replay, setpoints
 from glintguard_sim.scenario import generate
+from ifds_planner.core import CoreConfig, PlannerCore
+from ifds_planner.plan import PlannerStatus
 
 STORE = typestore()
 T = rosbags_types(STORE)
@@ -141,6 +144,34 @@ def test_replay_reproduces_the_setpoints_at_10_hz_collision_free(bags):
         obs, stamp, _ = rc.msg_to_obstacles(recorded[round(row[0], 6)])
         if len(obs):
             assert gamma(row[1:4], obs, t=0.1).min() > 1.0
+
+
+def test_a_replayed_tick_has_no_altitude_command_when_the_live_one_had_none(tmp_path):
+    """The recorder can log DFAA's first command before a tick that had not heard it: the tick's status
+    names none (a zero stamp), so the replayed tick plans without it, like the live one did."""
+    scenario, cfg = generate("dense", 3), SimConfig()
+    state = initial_state(scenario, cfg.envelope.cruise_speed)
+    low = AltitudeCommand(0.01, target_altitude=cfg.envelope.min_altitude, active=True)
+    writer = BagWriter(tmp_path / "live", (ODOM, ALTITUDE, STATUS))
+    writer.write(ODOM, 0.0, rc.state_to_odometry(state, T))
+    writer.write(ALTITUDE, 0.01, rc.altitude_to_msg(low, T))
+    status = PlannerStatus(mode="track", feasible=True, fallback_active=False)
+    writer.write(STATUS, 0.02, rc.status_to_msg(status, 0.02, T, (0.0, -math.inf, -math.inf)))
+    writer.write(STATUS, 0.12, rc.status_to_msg(status, 0.12, T, (0.0, -math.inf, 0.01)))
+    writer.close()
+    scenario.save(tmp_path / "live" / "scenario.json")
+    replay(tmp_path / "live", tmp_path / "replayed", cfg)
+
+    expected = PlannerCore(make_planner("ifds_mpc", scenario, cfg), cfg.envelope,
+                           CoreConfig(safety_margin_m=cfg.safety_margin_m))
+    expected.on_state(state)
+    rows = []
+    for t, command in ((0.02, None), (0.12, low)):
+        expected.on_altitude(command)
+        sp = expected.tick(t).setpoint
+        rows.append((t, *sp.position, *sp.velocity))
+    np.testing.assert_allclose(setpoints(tmp_path / "replayed"), rows, atol=1e-12)
+    assert rows[0][6] != rows[1][6]  # the command changes the vertical velocity: the case is not vacuous
 
 
 @pytest.mark.parametrize("encoding, dtype, channels", [("mono8", np.uint8, 1), ("mono16", np.uint16, 1),
