@@ -32,7 +32,7 @@ def main() -> None:
     for t, position, yaw in poses[:-1]:
         perception.frame(t, position, yaw)
     t, position, yaw = poses[-1]
-    image, truth_px = perception.renderer.frame(t, position, yaw)
+    image = perception.renderer.frame(t, position, yaw).image
     seg = perception.core.step(image, perception.renderer.pinhole, position, yaw, perception.renderer.sun)
     grid = perception.camera.grid
     xs, ys = grid.centres()

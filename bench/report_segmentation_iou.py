@@ -1,45 +1,70 @@
-"""Shadows segmented from rendered camera images against the truth: the table in docs/results.md.
+"""Shadows segmented from rendered camera images against the truth: docs/data/segmentation_iou.md,
+quoted in docs/perception.md.
 
     .venv/bin/python bench/report_segmentation_iou.py [FIRST_SEED [SEEDS]]
 
 Physical-family worlds (default seeds 100–119: the segmentation was tuned on seeds 0–9), flown
 along the centreline at 10 m/s with a frame every 10 m; each condition changes the renderer
-(glintguard_sim.render.RenderConfig) or the altitude. IoU over the water cells each frame knows.
+(glintguard_sim.render.RenderConfig), the altitude or what the segmenter is told. IoU over the water
+cells each frame knows. The real-camera effects' strengths are argued in docs/perception.md.
 """
 
 import sys
 from dataclasses import replace
+from pathlib import Path
 
 from tqdm import tqdm
 
 from glintguard_sim.image_shadows import Score, survey_iou
 from glintguard_sim.render import RenderConfig
 from glintguard_sim.scenario import generate
+from shadow_predictor.segmentation import SegmentationConfig
 
+OUT = Path(__file__).resolve().parents[1] / "docs" / "data" / "segmentation_iou.md"
 BASE = RenderConfig()
-CONDITIONS = {
-    "default (100 m)": (BASE, 100.0),
-    "60 m": (BASE, 60.0),
-    "40 m (DFAA's floor)": (BASE, 40.0),
-    "no illumination change": (replace(BASE, illumination_drop=0.0, illumination_gradient=0.0), 100.0),
-    "thin cloud takes 60 %, gradient ±30 %": (replace(BASE, illumination_drop=0.6, illumination_gradient=0.3), 100.0),
-    "3x noise and texture": (replace(BASE, read_noise_dn=12.0, texture=0.12), 100.0),
-    "turbidity ±40 %": (replace(BASE, turbidity=0.4), 100.0),
+LENS = dict(vignetting_polynomial=(0.0, 9.4e-5, 0.0, 2.5e-9), vignetting_centre_px=(8.0, -5.0))
+REAL = replace(BASE, misregistration_px=3.0, blur_px=0.35, sparkle=0.02, auto_exposure=True, **LENS)
+CONDITIONS = {  # name: (renderer, altitude, ImagePerception options)
+    "default (100 m)": (BASE, 100.0, {}),
+    "60 m": (BASE, 60.0, {}),
+    "40 m (DFAA's floor)": (BASE, 40.0, {}),
+    "no illumination change": (replace(BASE, illumination_drop=0.0, illumination_gradient=0.0), 100.0, {}),
+    "thin cloud takes 60 %, gradient ±30 %": (replace(BASE, illumination_drop=0.6, illumination_gradient=0.3),
+                                              100.0, {}),
+    "3x noise and texture": (replace(BASE, read_noise_dn=12.0, texture=0.12), 100.0, {}),
+    "turbidity ±40 %": (replace(BASE, turbidity=0.4), 100.0, {}),
+    "bands misregistered by up to 3 px": (replace(BASE, misregistration_px=3.0), 100.0, {}),
+    "the same, not co-registered": (replace(BASE, misregistration_px=3.0), 100.0,
+                                    {"segmentation": SegmentationConfig(coregister=False)}),
+    "blur σ 0.35 px (binning and lens)": (replace(BASE, blur_px=0.35), 100.0, {}),
+    "blur σ 1 px (beyond a real lens)": (replace(BASE, blur_px=1.0), 100.0, {}),
+    "sparkle on 2 % of sunlit water": (replace(BASE, sparkle=0.02), 100.0, {}),
+    "sparkle on 10 %, not rejected": (replace(BASE, sparkle=0.10), 100.0,
+                                      {"segmentation": SegmentationConfig(sparkle_log=99.0)}),
+    "sparkle on 10 %": (replace(BASE, sparkle=0.10), 100.0, {}),
+    "lens vignetting, calibrated flat field": (replace(BASE, **LENS), 100.0, {}),
+    "lens vignetting, cos⁴ assumed": (replace(BASE, **LENS), 100.0, {"calibrate": False}),
+    "auto-exposure, from the metadata": (replace(BASE, auto_exposure=True), 100.0, {}),
+    "auto-exposure, no metadata": (replace(BASE, auto_exposure=True), 100.0, {"exposure_known": False}),
+    "every effect above at its realistic strength": (REAL, 100.0, {}),
 }
 
 
 def main(first: int, n: int) -> None:
-    print("| condition | frames' water cells | true shadow among them | IoU | worst seed's IoU |")
-    print("|---|---|---|---|---|")
-    for name, (render, altitude) in tqdm(CONDITIONS.items(), desc="conditions", leave=False):
+    lines = [f"Physical seeds {first}–{first + n - 1}, our renderer; `bench/report_segmentation_iou.py {first} {n}`.",
+             "", "| condition | frames' water cells | true shadow among them | IoU | worst seed's IoU |",
+             "|---|---|---|---|---|"]
+    for name, (render, altitude, options) in tqdm(CONDITIONS.items(), desc="conditions"):
         total, worst = Score(), 1.0
         for seed in tqdm(range(first, first + n), desc=name, leave=False):
-            score = survey_iou(generate("physical", seed), replace(render, seed=seed), altitude)
+            score = survey_iou(generate("physical", seed), replace(render, seed=seed), altitude, **options)
             for k in ("intersection", "union", "known", "true_known"):
                 setattr(total, k, getattr(total, k) + getattr(score, k))
             worst = min(worst, score.iou)
-        print(f"| {name} | {total.known} | {total.true_known / max(total.known, 1):.1%} | {total.iou:.3f} "
-              f"| {worst:.3f} |")
+        lines.append(f"| {name} | {total.known} | {total.true_known / max(total.known, 1):.1%} | {total.iou:.3f} "
+                     f"| {worst:.3f} |")
+    OUT.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
 
 
 if __name__ == "__main__":

@@ -17,13 +17,13 @@ def scene():
 
 def test_render_a_frame(benchmark, scene):
     perception, t, position, yaw = scene
-    image, _ = benchmark(perception.renderer.frame, t, position, yaw)
-    assert image.shape == (150, 200, 4)
+    frame = benchmark(perception.renderer.frame, t, position, yaw)
+    assert frame.image.shape == (150, 200, 4)
 
 
 def test_segment_a_frame(benchmark, scene):
     perception, t, position, yaw = scene
-    image, _ = perception.renderer.frame(t, position, yaw)
+    image = perception.renderer.frame(t, position, yaw).image
     r = perception.renderer
-    seg = benchmark(perception.core.step, image, r.pinhole, position, yaw, r.sun)
+    seg = benchmark(perception.core.step, image, r.pinhole, position, yaw, r.sun)  # co-registration included
     assert (seg.frame == 100).any()

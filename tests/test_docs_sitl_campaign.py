@@ -4,6 +4,9 @@
 import json
 from pathlib import Path
 
+from glintguard_common.vehicle_model import TRACKING_P99_M, planner_margins
+from glintguard_sim.closed_loop import SimConfig
+
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "docs" / "data" / "sitl-campaign"
 BRIDGE = (REPO / "docs" / "bridge.md").read_text()
@@ -33,3 +36,16 @@ def test_readme_quotes_the_committed_campaign():
            f"{m['px4 calm']['cross_track_m']:.1f} m PX4" in readme
     summary = (DATA / "summary.md").read_text()
     assert summary.count("| 5/5 |") == 6 and "within 20 % of the calibrated simulation in 30 of 30" in readme
+
+
+def test_the_planner_flies_with_the_committed_budget_s_margins():
+    m = json.loads((DATA / "margins.json").read_text())
+    for autopilot in TRACKING_P99_M:
+        measured = max(m[k]["cross_track_m"] for k in m if k.startswith(autopilot) and not k.endswith("model"))
+        assert TRACKING_P99_M[autopilot] == measured
+        margin, replan = planner_margins(autopilot)
+        sim = SimConfig(vehicle=autopilot)
+        assert (sim.safety_margin_m, sim.replan_distance_m) == (margin, replan) == \
+            (m[f"{autopilot} calm"]["safety_margin_m"], m[f"{autopilot} calm"]["replan_distance_m"])
+        assert replan < 0.5 * margin  # the re-anchor distance well under the margin
+

@@ -43,6 +43,8 @@ ifds_planner:
       refine_samples: 24
       refine_elite: 4
     # centre_filter_gain < 1 filters each obstacle's centre by id: for a detector without a tracker (the
-    # shadow predictor's EKF tracks need none); 0.1 keeps raw σ = 3 m detections smooth (docs/results.md)
+    # shadow predictor's EKF tracks need none); 0.1 keeps raw σ = 3 m detections smooth (docs/results.md).
+    # The margins are the point mass's: the launch file's vehicle:=ardupilot|px4 overrides safety_margin_m and
+    # replan_distance_m with that autopilot's tracking budget (vehicle_model.planner_margins, docs/bridge.md)
     core: {safety_margin_m: 6.0, state_timeout_s: 0.5, obstacle_timeout_s: 1.0, replan_distance_m: 5.0,
            centre_filter_gain: 1.0}

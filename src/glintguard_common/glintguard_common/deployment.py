@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from glintguard_common.state import FlightEnvelope
-from glintguard_common.vehicle_model import CALIBRATED, matched_envelope
+from glintguard_common.vehicle_model import CALIBRATED, matched_envelope, planner_margins
 
 FENCE_MARGIN_M = 150.0
 
@@ -67,7 +67,8 @@ def envelope_params(envelope: FlightEnvelope) -> dict[str, float]:
 
 def node_overrides(mission_file: str, vehicle: str, envelope: FlightEnvelope | None = None) -> dict[str, dict]:
     """Per-node parameter overrides for flying ``mission_file`` with ``vehicle`` (a calibrated model
-    name of vehicle_model.CALIBRATED, or "point_mass": the envelope as given)."""
+    name of vehicle_model.CALIBRATED: its matched envelope and its tracking budget's planner margins; or
+    "point_mass": the envelope and margins as given)."""
     frame = MissionFrame.load(mission_file)
     env = envelope or FlightEnvelope()
     if vehicle in CALIBRATED:
@@ -76,8 +77,10 @@ def node_overrides(mission_file: str, vehicle: str, envelope: FlightEnvelope | N
         raise ValueError(f"unknown vehicle {vehicle!r}; choose from {sorted(CALIBRATED)} or point_mass")
     x_min, x_max, y_min, y_max = frame.fence_box()
     lead = CALIBRATED[vehicle].delay_s if vehicle in CALIBRATED else 0.0
+    margins = planner_margins(vehicle)
+    core = {"core.safety_margin_m": margins[0], "core.replan_distance_m": margins[1]} if margins else {}
     return {
-        "ifds_planner": {**envelope_params(env), "survey_altitude": frame.survey_altitude},
+        "ifds_planner": {**envelope_params(env), "survey_altitude": frame.survey_altitude, **core},
         "dfaa_altitude": {"core.guidance.survey_altitude_m": frame.survey_altitude},
         "sim_bridge": {"map_origin": [0.0, 0.0] if frame.geographic else [float(v) for v in frame.start],
                        "mission_file": mission_file, "bridge.takeoff_altitude_m":

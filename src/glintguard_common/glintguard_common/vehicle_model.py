@@ -169,7 +169,21 @@ CALIBRATED: dict[str, ResponseModel] = {
                          max_descent=1.5, max_accel_xy=13.15, max_jerk=89.1),
 }
 VEHICLES = ("point_mass", "ardupilot", "px4")
+# The tracking-error budget (``glintguard tracking-budget`` over the real-SITL campaign; docs/bridge.md,
+# docs/data/sitl-campaign/margins.json): each autopilot's p99 cross-track error from its targets in the
+# survey at speed, the larger of calm air and wind.
+TRACKING_P99_M = {"ardupilot": 2.88, "px4": 3.21}
+CLEARANCE_M = 4.0  # what the planner keeps from a shadow beyond the autopilot's tracking error
 MARGIN = 0.8  # the planner asks at most this fraction of the vehicle's speed and acceleration
+
+
+def planner_margins(vehicle: str) -> tuple[float, float] | None:
+    """(safety margin, re-anchor distance) [m] that a calibrated vehicle's tracking error asks of the
+    planner (``ifds_planner.core.CoreConfig``): CLEARANCE_M plus its p99 cross-track error, and that error,
+    so that the planner re-plans from the measured state before the vehicle has used up the margin; None for
+    a vehicle without a measured budget (the ideal point mass)."""
+    error = TRACKING_P99_M.get(vehicle)
+    return None if error is None else (CLEARANCE_M + error, error)
 
 
 def matched_envelope(envelope: FlightEnvelope, model: ResponseModel, margin: float = MARGIN) -> FlightEnvelope:

@@ -6,7 +6,7 @@ import pytest
 
 from glintguard_common.deployment import MissionFrame, node_overrides
 from glintguard_common.state import FlightEnvelope
-from glintguard_common.vehicle_model import CALIBRATED, matched_envelope
+from glintguard_common.vehicle_model import CALIBRATED, matched_envelope, planner_margins
 
 
 @pytest.fixture
@@ -34,6 +34,11 @@ def test_the_planner_flies_the_envelope_the_simulation_matches_to_the_vehicle(mi
     assert out["ifds_planner"]["envelope.max_turn_rate"] == env.max_turn_rate
     assert out["sim_bridge"]["bridge.target_lead_s"] == CALIBRATED[vehicle].delay_s
     assert out["sim_bridge"]["bridge.geofence.max_speed"] == env.max_speed
+    # and the margins its tracking budget asks for, as the simulation's planner core uses them
+    margin, replan = planner_margins(vehicle)
+    assert (out["ifds_planner"]["core.safety_margin_m"], out["ifds_planner"]["core.replan_distance_m"]) == \
+        (margin, replan) and 0 < replan < margin
+    assert "core.safety_margin_m" not in node_overrides(str(mission), "point_mass")["ifds_planner"]
 
 
 def test_bad_missions_and_vehicles_are_errors(mission, tmp_path):

@@ -35,7 +35,7 @@ from glintguard_common.camera import CAMERAS
 from glintguard_common.params import from_params, load_node_params
 from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
-from glintguard_common.vehicle_model import CALIBRATED, VEHICLES, matched_envelope
+from glintguard_common.vehicle_model import CALIBRATED, VEHICLES, matched_envelope, planner_margins
 from glintguard_sim import metrics
 from glintguard_sim.coverage import WaterRaster, coverage
 from glintguard_sim.image_shadows import PERCEPTIONS, PredictedShadows
@@ -56,6 +56,7 @@ PREDICTOR_EVERY = 2  # control steps per shadow-predictor cycle (5 Hz)
 # the ellipsoid families have no DSM and no clouds: the predictor works on the observed masks alone,
 # and any sun above the horizon does
 MASKS_ONLY_SUN = SunPosition(azimuth_deg=180.0, elevation_deg=60.0)
+POINT_MASS_MARGIN_M = 6.0  # the ideal vehicle has no tracking error to budget: the paper set-up's margin
 
 
 @dataclass(frozen=True)
@@ -64,7 +65,8 @@ class SimConfig:
     mpc: MPCConfig = field(default_factory=MPCConfig)
     pid: PIDConfig = field(default_factory=PIDConfig)
     ifds: IFDSConfig = field(default_factory=IFDSConfig)
-    safety_margin_m: float = 6.0
+    safety_margin_m: float | None = None  # None: the vehicle's tracking budget (planner_margins); point mass 6 m
+    replan_distance_m: float | None = None  # None: likewise; point mass CoreConfig's 5 m
     noise_sigma_m: float = 0.0
     camera: str = "paper"
     track_obstacles: bool = False
@@ -84,8 +86,13 @@ class SimConfig:
             raise ValueError(f"unknown vehicle {self.vehicle!r}; choose from {VEHICLES}")
         if self.vehicle in CALIBRATED:  # plan only what the vehicle can follow
             object.__setattr__(self, "envelope", matched_envelope(self.envelope, CALIBRATED[self.vehicle]))
-        if self.safety_margin_m < 0 or self.noise_sigma_m < 0:
-            raise ValueError("safety_margin_m and noise_sigma_m must be >= 0")
+        margin, replan = planner_margins(self.vehicle) or (POINT_MASS_MARGIN_M, CoreConfig.replan_distance_m)
+        if self.safety_margin_m is None:
+            object.__setattr__(self, "safety_margin_m", margin)
+        if self.replan_distance_m is None:
+            object.__setattr__(self, "replan_distance_m", replan)
+        if self.safety_margin_m < 0 or self.replan_distance_m < 0 or self.noise_sigma_m < 0:
+            raise ValueError("safety_margin_m, replan_distance_m and noise_sigma_m must be >= 0")
         if self.camera not in CAMERAS:
             raise ValueError(f"unknown camera {self.camera!r}; choose from {sorted(CAMERAS)}")
         if self.perception not in PERCEPTIONS:
@@ -93,6 +100,11 @@ class SimConfig:
         if self.start_speed_m_s is not None and not 0.0 <= self.start_speed_m_s <= self.envelope.max_speed:
             raise ValueError(f"start_speed_m_s must lie in [0, {self.envelope.max_speed}] m/s, "
                              f"got {self.start_speed_m_s}")
+
+    def core_config(self) -> CoreConfig:
+        """The planner core's configuration: this flight's margins and centre filter."""
+        return CoreConfig(safety_margin_m=self.safety_margin_m, replan_distance_m=self.replan_distance_m,
+                          centre_filter_gain=self.centre_filter_gain)
 
     def reference(self) -> SimConfig:
         """The same configuration with every compiled kernel replaced by its numpy reference (the
@@ -177,15 +189,18 @@ class Episode:
 
 def sim_config_from_yaml(config_dir: Path, base: SimConfig | None = None) -> SimConfig:
     """The simulation flown with the nodes' parameter files (glintguard_bringup/config): the
-    planner's envelope, MPC tuning and safety margin, DFAA's camera and configuration."""
+    planner's envelope, MPC tuning and centre filter, DFAA's camera and configuration; the YAML's
+    margins for the point mass, a calibrated vehicle's own otherwise (as the launch file overrides them)."""
     from dfaa_altitude.core import DfaaNodeConfig
     from ifds_planner.core import PlannerNodeConfig
 
     planner = from_params(PlannerNodeConfig, load_node_params(config_dir / "ifds_planner.yaml", "ifds_planner"))
     dfaa = from_params(DfaaNodeConfig, load_node_params(config_dir / "dfaa_altitude.yaml", "dfaa_altitude"))
-    return replace(base or SimConfig(), envelope=planner.envelope, mpc=planner.mpc,
-                   safety_margin_m=planner.core.safety_margin_m, centre_filter_gain=planner.core.centre_filter_gain,
-                   camera=dfaa.camera, dfaa_config=dfaa.core)
+    base = base or SimConfig()
+    margins = {} if planner_margins(base.vehicle) else {"safety_margin_m": planner.core.safety_margin_m,
+                                                        "replan_distance_m": planner.core.replan_distance_m}
+    return replace(base, envelope=planner.envelope, mpc=planner.mpc, centre_filter_gain=planner.core.centre_filter_gain,
+                   camera=dfaa.camera, dfaa_config=dfaa.core, **margins)
 
 
 def effective_data_rate(valid_ratio: np.ndarray, pixels: int, frame_interval_s: float) -> float:
@@ -261,8 +276,7 @@ def run_episode(scenario: Scenario, algorithm: str, cfg: SimConfig | None = None
     rec[0] = (s.t, *s.position, s.yaw)
     vel = [s.velocity]
     n = 0
-    core = PlannerCore(planner, env, CoreConfig(safety_margin_m=cfg.safety_margin_m,
-                                                centre_filter_gain=cfg.centre_filter_gain))
+    core = PlannerCore(planner, env, cfg.core_config())
     tracker = ShadowTracker(TrackerConfig(dt=env.dt, position_noise_m=max(cfg.noise_sigma_m, 0.3))) \
         if cfg.track_obstacles else None
     predictor = predicted_shadows(scenario, cfg)

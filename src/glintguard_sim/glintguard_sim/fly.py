@@ -48,7 +48,7 @@ from dfaa_altitude.core import DfaaCore
 from dfaa_altitude.kernel import warm_up as dfaa_warm_up
 from glintguard_common.camera import CAMERAS
 from glintguard_common.state import Setpoint, UAVState, heading_and_path_angle
-from glintguard_common.vehicle_model import CALIBRATED, matched_envelope
+from glintguard_common.vehicle_model import CALIBRATED, matched_envelope, planner_margins
 from glintguard_sim import metrics
 from glintguard_sim.calibrate import save
 from glintguard_sim.campaign import TRAJECTORY_HEADER
@@ -57,7 +57,7 @@ from glintguard_sim.mission import flight_map, legs
 from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import Scenario
 from ifds_planner.compiled import warm_up
-from ifds_planner.core import CoreConfig, PlannerCore
+from ifds_planner.core import PlannerCore
 from ifds_planner.legs import ARRIVAL_M, LegPlanner
 from shadow_predictor.site import parse_when
 from sim_bridge.bridge import BridgeConfig, BridgeCore, Phase
@@ -91,11 +91,14 @@ def _geofence(scenario: Scenario, origin: np.ndarray, sim: SimConfig) -> Geofenc
 
 
 def _matched(sim: SimConfig, bridge: BridgeCore) -> SimConfig:
-    """``sim`` with the envelope matched to the engaged autopilot's model and reported limits."""
+    """``sim`` with the envelope matched to the engaged autopilot's model and reported limits, and the
+    margins its tracking-error budget asks for (``vehicle_model.planner_margins``)."""
     model = CALIBRATED[bridge.autopilot]
     limits = speed_limits(bridge.autopilot, bridge.params.values if bridge.params else {})
     model = replace(model, **{k: min(v, getattr(model, k)) for k, v in limits.items()})
-    return replace(sim, vehicle="point_mass", envelope=matched_envelope(sim.envelope, model))
+    margin, replan = planner_margins(bridge.autopilot)
+    return replace(sim, vehicle="point_mass", envelope=matched_envelope(sim.envelope, model), safety_margin_m=margin,
+                   replan_distance_m=replan)
 
 
 def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = None, log=print) -> dict:
@@ -246,8 +249,7 @@ def at_time(scenario: Scenario, when: datetime) -> Scenario:
 
 
 def _planner(leg: Scenario, sim: SimConfig) -> PlannerCore:
-    return PlannerCore(make_planner("ifds_mpc", leg, sim), sim.envelope,
-                       CoreConfig(safety_margin_m=sim.safety_margin_m))
+    return PlannerCore(make_planner("ifds_mpc", leg, sim), sim.envelope, sim.core_config())
 
 
 def _core(scenario: Scenario, sim: SimConfig, log) -> PlannerCore | LegPlanner:

@@ -10,11 +10,12 @@ cells against the truth at their centres: IoU = |seen ∩ true| / |seen ∪ true
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from glintguard_common.superellipsoid import ObstacleArrays
+from glintguard_common.vignetting import RadialVignetting
 from glintguard_sim.render import ImageRenderer, RenderConfig
 from glintguard_sim.scenario import Scenario
 from glintguard_sim.shadow_camera import ShadowCamera, ShadowCameraConfig
@@ -28,16 +29,29 @@ PERCEPTIONS = ("world", "camera", "image")
 
 
 class ImagePerception:
-    def __init__(self, scenario: Scenario, render: RenderConfig | None = None) -> None:
+    """The renderer's frames through the segmenter. A lens with a vignetting of its own
+    (``RenderConfig.vignetting_polynomial``) is flat-field calibrated first, from its frames of a
+    uniform source, unless ``calibrate`` is False (the segmenter then assumes cos⁴). Each frame's
+    exposure goes to the segmenter as its metadata unless ``exposure_known`` is False (as through
+    ROS, whose Image carries none)."""
+
+    def __init__(self, scenario: Scenario, render: RenderConfig | None = None, calibrate: bool = True,
+                 segmentation: SegmentationConfig | None = None, exposure_known: bool = True) -> None:
+        self.exposure_known = exposure_known
         self.camera = ShadowCamera(scenario, ShadowCameraConfig(output="image", render=render or RenderConfig()))
         self.renderer = ImageRenderer(self.camera)
         wind_speed, wind_toward = self.renderer.wind
-        self.core = ImageShadowCore(self.camera.grid, SegmentationConfig(
-            wind_speed_mps=wind_speed, wind_toward_deg=wind_toward, tilt_rad=self.camera.config.tilt_rad))
+        config = replace(segmentation or SegmentationConfig(), wind_speed_mps=wind_speed,
+                         wind_toward_deg=wind_toward, tilt_rad=self.camera.config.tilt_rad)
+        if calibrate and self.renderer.config.vignetting_polynomial:
+            flat = RadialVignetting.fit(self.renderer.flat_frames())
+            config = replace(config, flat_field_polynomial=flat.polynomial, flat_field_centre_px=flat.centre)
+        self.core = ImageShadowCore(self.camera.grid, config)
 
     def frame(self, t: float, position: np.ndarray, yaw: float) -> Segmentation:
-        image, _ = self.renderer.frame(t, position, yaw)
-        return self.core.step(image, self.renderer.pinhole, position, yaw, self.renderer.sun)
+        rendered = self.renderer.frame(t, position, yaw)
+        return self.core.step(rendered.image, self.renderer.pinhole, position, yaw, self.renderer.sun,
+                              rendered.exposure if self.exposure_known else 1.0)
 
 
 class PredictedShadows:
@@ -132,9 +146,10 @@ def centreline_poses(scenario: Scenario, altitude: float, step_m: float,
 
 
 def survey_iou(scenario: Scenario, render: RenderConfig | None = None, altitude: float = 100.0,
-               step_m: float = 10.0) -> Score:
-    """The score of every frame along the centreline (the water cells each frame knows)."""
-    perception = ImagePerception(scenario, render)
+               step_m: float = 10.0, **perception_options) -> Score:
+    """The score of every frame along the centreline (the water cells each frame knows);
+    ``perception_options`` go to ``ImagePerception``."""
+    perception = ImagePerception(scenario, render, **perception_options)
     xs, ys = perception.camera.grid.centres()
     gx, gy = np.meshgrid(xs, ys)
     centres = np.column_stack((gx.ravel(), gy.ravel()))

@@ -73,7 +73,7 @@ class ShadowCameraNode(Node):
         t = 0.0 if math.isnan(self.mission_start) else max(now - self.mission_start, 0.0)
         try:
             if self.renderer is not None:
-                image, _ = self.renderer.frame(t, s.position, s.yaw)
+                image = self.renderer.frame(t, s.position, s.yaw).image
                 self.pubs[topics.CAMERA_INFO.name].publish(ri.pinhole_to_camera_info(self.renderer.pinhole, now,
                                                                                      rc.rclpy_types))
                 self.pubs[topics.CAMERA_IMAGE.name].publish(ri.array_to_image(image, now, rc.rclpy_types, "16UC4"))

@@ -35,7 +35,7 @@ from glintguard_common.topics import ALTITUDE, MARKERS, OBSTACLES, ODOM, PATH, S
 from glintguard_sim.bags import BagWriter, read_bag, rosbags_types
 from glintguard_sim.closed_loop import SimConfig, make_planner, run_episode
 from glintguard_sim.scenario import Scenario
-from ifds_planner.core import CoreConfig, PlannerCore
+from ifds_planner.core import PlannerCore
 
 RECORDED = (ODOM, OBSTACLES, MARKERS, ALTITUDE, SETPOINT, PATH, STATUS)
 MARKER_EVERY = 5  # control steps per MarkerArray (2 Hz)
@@ -136,7 +136,7 @@ def replay(bag: Path, out: Path, cfg: SimConfig | None = None, mission: Path | N
         raise FileExistsError(f"{out} exists: a bag is never overwritten")
     scenario = Scenario.load(mission or bag / "scenario.json")
     types, env = rosbags_types(), cfg.envelope
-    planner = PlannerCore(make_planner("ifds_mpc", scenario, cfg), env, CoreConfig(safety_margin_m=cfg.safety_margin_m))
+    planner = PlannerCore(make_planner("ifds_mpc", scenario, cfg), env, cfg.core_config())
     dfaa = DfaaCore(scenario.river, CAMERAS[cfg.camera], cfg.dfaa_config)
     writer = BagWriter(out, (SETPOINT, PATH, STATUS, ALTITUDE))
     ticks = errors = 0

@@ -32,8 +32,8 @@ def scenario():
 def test_a_rendered_frame_is_darker_in_shadow_in_every_band_and_brighter_in_glint(scenario):
     renderer = ImagePerception(scenario).renderer
     frames = [renderer.frame(t, p, yaw) for t, p, yaw in centreline_poses(scenario, 100.0, 50.0)]
-    image = np.concatenate([f[0].reshape(-1, 4) for f in frames]).astype(float)
-    truth = np.concatenate([f[1].ravel() for f in frames])
+    image = np.concatenate([f.image.reshape(-1, 4) for f in frames]).astype(float)
+    truth = np.concatenate([f.truth.ravel() for f in frames])
     assert image.max() <= FULL_SCALE_DN and truth.mean() > 0.01
     lit = ~truth & (image < FULL_SCALE_DN).all(axis=1)
     ratio = np.median(image[truth], axis=0) / np.median(image[lit], axis=0)

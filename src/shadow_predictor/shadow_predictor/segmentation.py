@@ -2,9 +2,15 @@
 
 Per frame:
 
-1. brightness b = the mean over bands of log DN, flat-fielded by the lens's cos⁴ falloff: a
-   global change of the light (haze, thin cloud, exposure) shifts b by a constant, which the
-   threshold below does not see;
+0. a real camera's frame is first made whole: its bands co-registered (``registration``: each lens
+   sees the scene a few pixels apart), the exposure its metadata gives divided out, and the pixels
+   that hold a wave facet's flash (brighter than their 5 × 5 neighbourhood's median by
+   ``sparkle_log``, e^1 ≈ 2.7×; a shadow's edge is only e^0.75 from the sunlit side, so it never
+   looks like one) left out of everything below;
+1. brightness b = the mean over bands of log DN, flat-fielded by the lens's calibrated vignetting
+   (``flat_field_polynomial``, ``glintguard_common.vignetting``) or, without a calibration, the
+   ideal lens's cos⁴ falloff: a global change of the light (haze, thin cloud, exposure) shifts b by
+   a constant, which the threshold below does not see;
 2. each pixel whose ray reaches mapped water adds its b to its cell of the water grid: a cell's
    b is the mean of its pixels (≥ ``min_cell_pixels``; fewer: unknown). Averaging at the output's
    resolution takes out pixel noise and keeps the 1–2 cell tree shadows along the banks (a 3 × 3
@@ -40,11 +46,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.ndimage import median_filter
 from skimage.filters import threshold_otsu
 
 from glintguard_common.pinhole import Pinhole, cos4_falloff, water_points
+from glintguard_common.vignetting import RadialVignetting
 from shadow_predictor.glint import GLINT_MODERATE, glint_radiance
 from shadow_predictor.raster import Raster
+from shadow_predictor.registration import BandRegistration
 from shadow_predictor.sun import SunPosition
 
 UNKNOWN, FREE, SHADOW = -1, 0, 100
@@ -63,6 +72,10 @@ class SegmentationConfig:
     tilt_rad: float = 0.0  # the camera's mount, pitched forward from nadir
     min_cell_pixels: int = 3
     lit_level_gain: float = 0.3  # of the exponential average of the sunlit level, per frame (≤ 1 s apart)
+    coregister: bool = True  # measure and undo the bands' offsets (multi-lens cameras)
+    sparkle_log: float = 1.0  # a pixel this far above its neighbourhood's median b is a facet's flash
+    flat_field_polynomial: tuple[float, ...] = ()  # the lens's calibrated vignetting, k1 … k6; empty: cos⁴
+    flat_field_centre_px: tuple[float, ...] = ()  # its centre (cx, cy); empty: the camera info's principal point
 
     def __post_init__(self) -> None:
         if self.min_contrast <= 0 or self.min_separation < 0 or not 0 <= self.min_shadow_fraction < 1 \
@@ -73,6 +86,8 @@ class SegmentationConfig:
             raise ValueError("saturation_dn must exceed dark_dn; glint_threshold > 0; wind_speed_mps >= 0")
         if not (0 <= self.tilt_rad < np.pi / 2 and 0 < self.lit_level_gain <= 1):
             raise ValueError("tilt_rad must lie in [0, π/2) and lit_level_gain in (0, 1]")
+        if self.sparkle_log <= 0 or len(self.flat_field_centre_px) not in (0, 2):
+            raise ValueError("sparkle_log must be > 0 and flat_field_centre_px empty or (cx, cy)")
 
 
 @dataclass(frozen=True)
@@ -109,19 +124,27 @@ class ImageShadowCore:
         self.water = water
         self.config = config or SegmentationConfig()
         self.lit_level = np.nan
+        self.registration = BandRegistration() if self.config.coregister else None
         self._pinhole: Pinhole | None = None
 
     def _camera(self, pinhole: Pinhole) -> None:
         if pinhole != self._pinhole:
+            c = self.config
             self._pinhole, self._rays = pinhole, pinhole.pixel_rays()
-            self._log_falloff = np.log(cos4_falloff(self._rays))
+            centre = c.flat_field_centre_px or (pinhole.cx, pinhole.cy)
+            falloff = RadialVignetting(tuple(centre), c.flat_field_polynomial).response(pinhole.width, pinhole.height) \
+                if c.flat_field_polynomial else cos4_falloff(self._rays)
+            self._log_falloff = np.log(falloff)
             v, u = np.mgrid[0:pinhole.height, 0:pinhole.width]
             self._coords = np.column_stack((np.ones(u.size), u.ravel() / pinhole.width, v.ravel() / pinhole.height))
 
     def step(self, image: np.ndarray, pinhole: Pinhole, position: np.ndarray, yaw: float,
-             sun: SunPosition) -> Segmentation:
-        """``image`` (height, width[, bands]) from the camera at ``position`` (ENU, z above the water)."""
+             sun: SunPosition, exposure: float = 1.0) -> Segmentation:
+        """``image`` (height, width[, bands]) from the camera at ``position`` (ENU, z above the water), taken
+        at ``exposure`` (exposure time × gain, relative to the calibration's; the image's metadata)."""
         c = self.config
+        if not (np.isfinite(exposure) and exposure > 0):
+            raise ValueError(f"exposure must be finite and positive, got {exposure}")
         img = np.asarray(image, dtype=float)
         img = img[..., None] if img.ndim == 2 else img
         if not np.all(np.isfinite(img)):
@@ -136,10 +159,18 @@ class ImageShadowCore:
         xy, down = water_points(self._rays, pos, float(yaw), c.tilt_rad)
         ok, i, j = self.water.cell_index(xy)
         water = (down & ok & self.water.data[i, j].astype(bool)).ravel()
-        bright = np.any(img >= c.saturation_dn, axis=-1)
+        log_img = np.log(np.maximum(img - c.dark_dn, 1.0))
+        if self.registration is not None:
+            log_img, seen = self.registration.register(log_img)
+            water &= seen.ravel()
+        bright = np.any(log_img >= np.log(c.saturation_dn - c.dark_dn) - 1e-6, axis=-1)
+        b_img = np.mean(log_img, axis=-1) - self._log_falloff - np.log(exposure)
+        flash = b_img > median_filter(b_img, size=5, mode="nearest") + c.sparkle_log
+        bright &= ~flash
         if not sun.below_horizon:
             bright |= glint_radiance(xy, pos, sun, c.wind_speed_mps, c.wind_toward_deg) > c.glint_threshold
-        b = (np.mean(np.log(np.maximum(img - c.dark_dn, 1.0)), axis=-1) - self._log_falloff).ravel()
+        b = b_img.ravel()
+        water &= ~flash.ravel()
         ny, nx = self.water.shape
         cell = (i * nx + j).ravel()[water]
         n = np.bincount(cell, minlength=ny * nx)

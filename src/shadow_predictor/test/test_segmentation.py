@@ -2,11 +2,14 @@
 
 import numpy as np
 import pytest
+from scipy.ndimage import shift
 
 from glintguard_common.pinhole import Pinhole, cos4_falloff, water_points
 from glintguard_common.river import River
+from glintguard_common.vignetting import RadialVignetting
 from shadow_predictor.glint import glint_radiance
 from shadow_predictor.raster import Raster
+from shadow_predictor.registration import BandRegistration
 from shadow_predictor.segmentation import FREE, SHADOW, ImageShadowCore, SegmentationConfig
 from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore
 from shadow_predictor.sun import SunPosition
@@ -25,13 +28,14 @@ def _ground() -> np.ndarray:
 
 
 def frame_of(light: float = 1.0, gradient: float = 0.0, shadow: bool = True, noise: float = 0.02,
-             sun: SunPosition | None = None, seed: int = 0) -> np.ndarray:
+             sun: SunPosition | None = None, seed: int = 0, falloff: np.ndarray | None = None) -> np.ndarray:
     """4 bands: sunlit water 1000 DN × light, 40 % of it in the disc's shadow, a linear gradient of the
-    light across the image, cos⁴ vignetting, multiplicative noise; with ``sun``, glint outside the
-    shadow: GLINT_DN × Cox–Munk's L_GN (+25 % at the moderate flag, saturated near the specular point)."""
+    light across the image, cos⁴ vignetting (or ``falloff``), multiplicative noise; with ``sun``, glint
+    outside the shadow: GLINT_DN × Cox–Munk's L_GN (+25 % at the moderate flag, saturated near the
+    specular point)."""
     xy = _ground()
     u = np.linspace(-1, 1, CAM.width)[None, :]
-    dn = 1000.0 * light * (1 + gradient * u) * cos4_falloff(CAM.pixel_rays())
+    dn = 1000.0 * light * (1 + gradient * u) * (cos4_falloff(CAM.pixel_rays()) if falloff is None else falloff)
     inside = np.linalg.norm(xy - CENTRE, axis=-1) < RADIUS
     if shadow:
         dn = np.where(inside, 0.4 * dn, dn)
@@ -114,6 +118,73 @@ def test_bad_frames_and_settings_are_refused():
     for kw in (dict(min_contrast=0.0), dict(min_cell_pixels=0), dict(saturation_dn=0.0), dict(tilt_rad=2.0)):
         with pytest.raises(ValueError):
             SegmentationConfig(**kw)
+
+
+def _found_off_the_rim(out: np.ndarray) -> None:
+    known = out >= 0
+    assert known.sum() > 400
+    np.testing.assert_array_equal((out == SHADOW)[known & ~edge_cells()], true_cells()[known & ~edge_cells()])
+
+
+def test_misregistered_bands_are_measured_and_co_registered():
+    offsets = np.array([[2.0, -1.5], [-2.5, 1.0], [1.0, 3.0]])  # rows, columns: 1/4 to 1/3 of a cell
+    core = ImageShadowCore(WATER)
+    for seed in range(5):
+        image = frame_of(seed=seed)
+        for k, offset in enumerate(offsets, start=1):
+            image[..., k] = shift(image[..., k], offset, order=1, mode="nearest")
+        out = segment(core, image).frame
+    np.testing.assert_allclose(core.registration.offsets, -offsets, atol=0.25)
+    _found_off_the_rim(out)
+    _, seen = core.registration.register(np.log(image))  # the border strips some band shifted in are no data
+    assert seen[4:-4, 4:-4].all() and not seen[:2].any() and not seen[:, -3:].any()
+
+
+def test_the_registration_keeps_its_offsets_through_frames_that_measure_nonsense():
+    registration = BandRegistration(window=5, max_offset_px=4.0)
+    scene = np.log(frame_of())
+    for _ in range(3):
+        registration.register(scene)
+    registration.register(np.log(frame_of(shadow=False, noise=0.3)))  # featureless: its peak is noise
+    np.testing.assert_allclose(registration.offsets, 0.0, atol=0.25)
+    with pytest.raises(ValueError):
+        BandRegistration(window=0)
+
+
+def test_a_wave_facet_s_flash_neither_makes_a_shadow_nor_hides_one():
+    rng = np.random.default_rng(7)
+    image = frame_of()
+    sunlit = ~(np.linalg.norm(_ground() - CENTRE, axis=-1) < RADIUS)
+    flash = sunlit & (rng.random(sunlit.shape) < 0.05)
+    image[flash] = np.minimum(image[flash] * rng.uniform(4.0, 33.0, (int(flash.sum()), 1)), 4095.0)
+    out = segment(ImageShadowCore(WATER), image)
+    _found_off_the_rim(out.frame)
+    # the flashes' saturated pixels are dropped, not taken for glint: only the glint model's cells are
+    np.testing.assert_array_equal(out.glint, segment(ImageShadowCore(WATER), frame_of()).glint)
+
+
+def test_a_calibrated_flat_field_replaces_cos4():
+    lens = RadialVignetting((46.0, 24.0), (0.0, 2.5e-3))  # off-centre: one corner at 30 % of cos⁴
+    falloff = lens.response(CAM.width, CAM.height)
+    image = frame_of(falloff=falloff)
+    calibration = RadialVignetting.fit(frame_of(shadow=False, falloff=falloff, seed=1)[None])
+    calibrated = SegmentationConfig(flat_field_polynomial=calibration.polynomial,
+                                    flat_field_centre_px=calibration.centre)
+    _found_off_the_rim(segment(ImageShadowCore(WATER, calibrated), image).frame)
+    assumed = segment(ImageShadowCore(WATER), image).frame  # cos⁴: the dark corners look like shadow
+    assert np.sum((assumed == SHADOW) & ~true_cells() & ~edge_cells()) > 10
+
+
+def test_the_exposure_in_the_metadata_is_divided_out():
+    core = ImageShadowCore(WATER)
+    segment(core, frame_of(shadow=False))  # learns the sunlit level at exposure 1
+    cloud = np.minimum(frame_of(0.4, shadow=False, seed=2) * 2.5, 4095.0)  # auto-exposure: ×2.5 under a cloud
+    out = core.step(cloud, CAM, *POSE, LOW_SUN, exposure=2.5).frame
+    assert np.all(out[out >= 0] == SHADOW)
+    halved = core.step(frame_of(shadow=False, seed=3) * 0.5, CAM, *POSE, LOW_SUN, exposure=0.5).frame
+    assert np.all(halved[halved >= 0] == FREE)
+    with pytest.raises(ValueError, match="exposure"):
+        core.step(frame_of(), CAM, *POSE, LOW_SUN, exposure=0.0)
 
 
 def test_the_node_core_needs_camera_info_and_a_pose_near_the_frame():
