@@ -89,7 +89,10 @@ class Flight:
             autopilot, url = "ardupilot", f"udpout:127.0.0.1:{self.port}"
             vehicle = [ExecuteProcess(cmd=["glintguard", "vehicle-sim", "--listen", f"udpin:127.0.0.1:{self.port}",
                                            "--autopilot", "ardupilot", "--boot-s", "2", "--target-log",
-                                           str(self.target_log), *home], output="screen")]
+                                           str(self.target_log), *home], output="screen",
+                                      # its interpreter's teardown (numba, scipy) takes ~1 s of CPU,
+                                      # longer while every node of the graph shuts down on 2 cores
+                                      sigterm_timeout="15")]
         else:  # a real SITL, booted to armable before the suite starts
             from glintguard_sim import sitl
 

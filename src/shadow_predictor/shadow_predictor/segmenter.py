@@ -1,8 +1,10 @@
 """The shadow-segmenter node core: camera frames + camera info + UAV pose → observed masks (ROS-free).
 
 ``on_image`` segments one frame (``shadow_predictor.segmentation``) with the newest camera info
-and the newest pose, when that pose's stamp lies within ``pose_timeout_s`` of the frame's (else a
-ValueError says why: the node drops the frame and warns, it never guesses a pose). The sun for
+and the pose at the frame's stamp (``glintguard_common.pose_history``: interpolated between the
+odometry around it, so a frame processed late is still projected from where it was taken), when the
+odometry reaches within ``pose_timeout_s`` of the frame (else a ValueError says why: the node drops
+the frame and warns, it never guesses a pose). The sun for
 the glint model is the frame stamp's (+ ``time_offset_s``, as the predictor's), recomputed every
 ``sun_refresh_s``: it moves 0.04° in 10 s, and pvlib's SPA takes ~40 ms.
 """
@@ -15,6 +17,7 @@ from datetime import UTC, datetime
 import numpy as np
 
 from glintguard_common.pinhole import Pinhole
+from glintguard_common.pose_history import PoseHistory
 from glintguard_common.river import River
 from shadow_predictor.core import water_grid
 from shadow_predictor.segmentation import ImageShadowCore, Segmentation, SegmentationConfig
@@ -48,14 +51,14 @@ class SegmenterNodeCore:
         self.core = ImageShadowCore(water_grid(river or River.from_mission(config.mission_file), config.grid_cell_m),
                                     config.segmentation)
         self.pinhole: Pinhole | None = None
-        self.pose: tuple[float, np.ndarray, float] | None = None  # (t, position, yaw)
+        self.poses = PoseHistory()
         self._sun: tuple[float, SunPosition] | None = None
 
     def on_camera_info(self, pinhole: Pinhole) -> None:
         self.pinhole = pinhole
 
     def on_pose(self, t: float, position: np.ndarray, yaw: float) -> None:
-        self.pose = (t, np.asarray(position, dtype=float), float(yaw))
+        self.poses.add(t, position, yaw)
 
     def sun(self, t: float) -> SunPosition:
         c = self.config
@@ -68,8 +71,10 @@ class SegmenterNodeCore:
         """The frame stamped t → its segmentation; ValueError without camera info or a recent pose."""
         if self.pinhole is None:
             raise ValueError("no camera info yet")
-        if self.pose is None or abs(t - self.pose[0]) > self.config.pose_timeout_s:
-            age = "none" if self.pose is None else f"{t - self.pose[0]:+.2f} s"
+        pose = self.poses.at(t, self.config.pose_timeout_s)
+        if pose is None:
+            newest = self.poses.newest_t
+            age = "none" if newest is None else f"{t - newest:+.2f} s"
             raise ValueError(f"no pose within {self.config.pose_timeout_s} s of the frame (newest: {age})")
-        _, position, yaw = self.pose
+        position, yaw = pose
         return self.core.step(image, self.pinhole, position, yaw, self.sun(t))

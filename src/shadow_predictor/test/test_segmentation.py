@@ -141,7 +141,7 @@ def test_misregistered_bands_are_measured_and_co_registered():
 
 
 def test_the_registration_keeps_its_offsets_through_frames_that_measure_nonsense():
-    registration = BandRegistration(window=5, max_offset_px=4.0)
+    registration = BandRegistration(window=5, max_offset_px=4.0, measure_every=1)
     scene = np.log(frame_of())
     for _ in range(3):
         registration.register(scene)
@@ -149,6 +149,8 @@ def test_the_registration_keeps_its_offsets_through_frames_that_measure_nonsense
     np.testing.assert_allclose(registration.offsets, 0.0, atol=0.25)
     with pytest.raises(ValueError):
         BandRegistration(window=0)
+    with pytest.raises(ValueError):
+        BandRegistration(measure_every=0)
 
 
 def test_a_wave_facet_s_flash_neither_makes_a_shadow_nor_hides_one():
@@ -202,3 +204,15 @@ def test_the_node_core_needs_camera_info_and_a_pose_near_the_frame():
     out = node.on_image(100.0, frame_of()).frame
     assert out.shape == node.core.water.shape and np.any(out == SHADOW)
     assert node.sun(100.0) is node.sun(105.0)  # within sun_refresh_s: not recomputed
+
+
+def test_a_frame_processed_late_is_projected_from_the_pose_at_its_stamp():
+    river = River(np.array([[-60.0, 0.0], [60.0, 0.0]]), np.array([40.0, 40.0]))
+    node = SegmenterNodeCore(SegmenterNodeConfig(), river)
+    node.on_camera_info(CAM)
+    position, yaw = POSE
+    node.on_pose(99.95, position - [2.0, 0.0, 0.0], yaw)
+    node.on_pose(100.05, position + [2.0, 0.0, 0.0], yaw)
+    node.on_pose(100.25, position + [10.0, 0.0, 0.0], yaw)  # heard before the frame's turn came
+    expected = ImageShadowCore(node.core.water).step(frame_of(), CAM, position, yaw, node.sun(100.0)).frame
+    np.testing.assert_array_equal(node.on_image(100.0, frame_of()).frame, expected)

@@ -44,3 +44,4 @@ def serve_vehicle(listen: str, flavour: str, config: VehicleConfig | None = None
         if fh:
             fh.close()
         conn.close()
+        log(f"vehicle-sim: stopped at {time.monotonic() - t0:.2f} s")
