@@ -2,6 +2,7 @@
 (docs/data/sitl-campaign, written by ``glintguard sitl-campaign`` and ``tracking-budget``)."""
 
 import json
+from dataclasses import replace
 from pathlib import Path
 
 from glintguard_common.vehicle_model import TRACKING_P99_M, planner_margins
@@ -45,7 +46,8 @@ def test_the_planner_flies_with_the_committed_budget_s_margins():
         assert TRACKING_P99_M[autopilot] == measured
         margin, replan = planner_margins(autopilot)
         sim = SimConfig(vehicle=autopilot)
-        assert (sim.safety_margin_m, sim.replan_distance_m) == (margin, replan) == \
+        assert sim.margins == (margin, replan) == \
             (m[f"{autopilot} calm"]["safety_margin_m"], m[f"{autopilot} calm"]["replan_distance_m"])
+        assert replace(SimConfig(vehicle="point_mass"), vehicle=autopilot).margins == (margin, replan)
         assert replan < 0.5 * margin  # the re-anchor distance well under the margin
 

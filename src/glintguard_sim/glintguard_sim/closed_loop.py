@@ -86,12 +86,7 @@ class SimConfig:
             raise ValueError(f"unknown vehicle {self.vehicle!r}; choose from {VEHICLES}")
         if self.vehicle in CALIBRATED:  # plan only what the vehicle can follow
             object.__setattr__(self, "envelope", matched_envelope(self.envelope, CALIBRATED[self.vehicle]))
-        margin, replan = planner_margins(self.vehicle) or (POINT_MASS_MARGIN_M, CoreConfig.replan_distance_m)
-        if self.safety_margin_m is None:
-            object.__setattr__(self, "safety_margin_m", margin)
-        if self.replan_distance_m is None:
-            object.__setattr__(self, "replan_distance_m", replan)
-        if self.safety_margin_m < 0 or self.replan_distance_m < 0 or self.noise_sigma_m < 0:
+        if min(self.margins) < 0 or self.noise_sigma_m < 0:
             raise ValueError("safety_margin_m, replan_distance_m and noise_sigma_m must be >= 0")
         if self.camera not in CAMERAS:
             raise ValueError(f"unknown camera {self.camera!r}; choose from {sorted(CAMERAS)}")
@@ -101,10 +96,18 @@ class SimConfig:
             raise ValueError(f"start_speed_m_s must lie in [0, {self.envelope.max_speed}] m/s, "
                              f"got {self.start_speed_m_s}")
 
+    @property
+    def margins(self) -> tuple[float, float]:
+        """(safety margin, re-anchor distance) flown: the fields, or where None the vehicle's
+        (planner_margins), resolved here so that ``replace(cfg, vehicle=...)`` takes the new vehicle's."""
+        margin, replan = planner_margins(self.vehicle) or (POINT_MASS_MARGIN_M, CoreConfig.replan_distance_m)
+        return (margin if self.safety_margin_m is None else self.safety_margin_m,
+                replan if self.replan_distance_m is None else self.replan_distance_m)
+
     def core_config(self) -> CoreConfig:
         """The planner core's configuration: this flight's margins and centre filter."""
-        return CoreConfig(safety_margin_m=self.safety_margin_m, replan_distance_m=self.replan_distance_m,
-                          centre_filter_gain=self.centre_filter_gain)
+        margin, replan = self.margins
+        return CoreConfig(safety_margin_m=margin, replan_distance_m=replan, centre_filter_gain=self.centre_filter_gain)
 
     def reference(self) -> SimConfig:
         """The same configuration with every compiled kernel replaced by its numpy reference (the

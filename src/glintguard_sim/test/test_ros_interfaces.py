@@ -16,7 +16,7 @@ from glintguard_sim.bags import BagWriter, bag_qos, msg_dir, read_bag, rosbags_t
 from glintguard_sim.closed_loop import SimConfig, initial_state, make_planner
 from glintguard_sim.record import record, replay, setpoints
 from glintguard_sim.scenario import generate
-from ifds_planner.core import CoreConfig, PlannerCore
+from ifds_planner.core import PlannerCore
 from ifds_planner.plan import PlannerStatus
 
 STORE = typestore()
@@ -162,8 +162,7 @@ def test_a_replayed_tick_has_no_altitude_command_when_the_live_one_had_none(tmp_
     scenario.save(tmp_path / "live" / "scenario.json")
     replay(tmp_path / "live", tmp_path / "replayed", cfg)
 
-    expected = PlannerCore(make_planner("ifds_mpc", scenario, cfg), cfg.envelope,
-                           CoreConfig(safety_margin_m=cfg.safety_margin_m))
+    expected = PlannerCore(make_planner("ifds_mpc", scenario, cfg), cfg.envelope, cfg.core_config())
     expected.on_state(state)
     rows = []
     for t, command in ((0.02, None), (0.12, low)):
