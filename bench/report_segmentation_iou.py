@@ -1,7 +1,7 @@
 """Shadows segmented from rendered camera images against the truth: docs/data/segmentation_iou.md,
 quoted in docs/perception.md.
 
-    .venv/bin/python bench/report_segmentation_iou.py [FIRST_SEED [SEEDS]]
+    .venv/bin/python bench/report_segmentation_iou.py [FIRST_SEED [SEEDS [WORKERS]]]
 
 Physical-family worlds (default seeds 100–119: the segmentation was tuned on seeds 0–9), flown
 along the centreline at 10 m/s with a frame every 10 m; each condition changes the renderer
@@ -10,6 +10,7 @@ cells each frame knows. The real-camera effects' strengths are argued in docs/pe
 """
 
 import sys
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -50,22 +51,29 @@ CONDITIONS = {  # name: (renderer, altitude, ImagePerception options)
 }
 
 
-def main(first: int, n: int) -> None:
+def _score(job: tuple[str, int]) -> tuple[str, Score]:
+    name, seed = job
+    render, altitude, options = CONDITIONS[name]
+    return name, survey_iou(generate("physical", seed), replace(render, seed=seed), altitude, **options)
+
+
+def main(first: int = 100, n: int = 20, workers: int = 2) -> None:
+    jobs = [(name, seed) for name in CONDITIONS for seed in range(first, first + n)]
+    totals, worst = {name: Score() for name in CONDITIONS}, dict.fromkeys(CONDITIONS, 1.0)
+    with ProcessPoolExecutor(workers) as pool:
+        for name, score in tqdm(pool.map(_score, jobs), total=len(jobs), desc="condition × seed"):
+            for k in ("intersection", "union", "known", "true_known"):
+                setattr(totals[name], k, getattr(totals[name], k) + getattr(score, k))
+            worst[name] = min(worst[name], score.iou)
     lines = [f"Physical seeds {first}–{first + n - 1}, our renderer; `bench/report_segmentation_iou.py {first} {n}`.",
              "", "| condition | frames' water cells | true shadow among them | IoU | worst seed's IoU |",
              "|---|---|---|---|---|"]
-    for name, (render, altitude, options) in tqdm(CONDITIONS.items(), desc="conditions"):
-        total, worst = Score(), 1.0
-        for seed in tqdm(range(first, first + n), desc=name, leave=False):
-            score = survey_iou(generate("physical", seed), replace(render, seed=seed), altitude, **options)
-            for k in ("intersection", "union", "known", "true_known"):
-                setattr(total, k, getattr(total, k) + getattr(score, k))
-            worst = min(worst, score.iou)
+    for name, total in totals.items():
         lines.append(f"| {name} | {total.known} | {total.true_known / max(total.known, 1):.1%} | {total.iou:.3f} "
-                     f"| {worst:.3f} |")
+                     f"| {worst[name]:.3f} |")
     OUT.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 100, int(sys.argv[2]) if len(sys.argv) > 2 else 20)
+    main(*(int(a) for a in sys.argv[1:4]))
