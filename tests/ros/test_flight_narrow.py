@@ -8,7 +8,7 @@ constraint keeps the survey over the water: at most ``LAND_S`` over land.
 
 Seed 3: in the CLI on camera masks (our simulator) it passes from every start speed tried (0, 0.5, 1,
 2, 3, 5 m/s and the cruise speed) with 0 s over land. Seed 1, flown here until 2026-12-18, is the one
-narrow seed of 0–19 that fails from rest there (docs/ros.md): from rest and from 3 m/s the UAV is
+narrow seed of 0–19 that fails from rest there (docs/history/ros-narrow-flight.md): from rest and from 3 m/s the UAV is
 pushed across the bank and flies 73–85 s over land, as this test saw in 2 of 4 runs."""
 
 import json
