@@ -80,9 +80,11 @@ campaign: $(STAMP)
 		$(if $(SCHEDULER),--scheduler $(SCHEDULER))
 
 # dense and physical missions against the real ArduPilot and PX4 SITLs of ../shared/sitl (real time, ~2.8 min a
-# flight, three SITLs at once: 5 seeds took 31 min, 10 about an hour), then the autopilots' tracking-error budget
+# flight, one ArduPilot beside one PX4: about 2 h for 10 seeds; LANES=2 halves that on 4 or more cores, but on 2
+# it starves PX4's SIH: docs/bridge.md), then the autopilots' tracking-error budget
+LANES ?= 1
 sitl-campaign: $(STAMP)
-	time $(VENV)/bin/glintguard sitl-campaign --scenario dense,physical --runs 10 --seed 10 --ardupilot-lanes 2 \
+	time $(VENV)/bin/glintguard sitl-campaign --scenario dense,physical --runs 10 --seed 10 --ardupilot-lanes $(LANES) \
 		--out out/sitl-campaign
 	$(VENV)/bin/glintguard tracking-budget out/sitl-campaign/flights --out out/sitl-campaign/budget
 

@@ -19,6 +19,11 @@ def test_bridge_md_carries_the_summary_and_the_budget_rows_as_written():
     assert len(rows) == 5 and all(row in BRIDGE for row in rows)
 
 
+def test_bridge_md_carries_the_flights_with_the_margins_as_written():
+    for summary in ("sitl-validation/summary.md", "sitl-validation/px4-alone/summary.md"):
+        assert (DATA.parent / summary).read_text().strip() in BRIDGE
+
+
 def test_the_margins_quoted_are_the_budget_s():
     m = json.loads((DATA / "margins.json").read_text())
     text = " ".join(BRIDGE.split())

@@ -199,8 +199,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--seed", type=int, default=0, help="first seed (default %(default)s)")
     p.add_argument("--autopilots", default="ardupilot,px4", help="comma-separated (default %(default)s)")
     p.add_argument("--ardupilot-lanes", type=_positive_int, default=1,
-                   help="ArduPilot SITL instances flying at once, beside the one PX4 (default %(default)s; with "
-                        "the compiled planner, 2 lanes on 2 cores kept every target gap under 100 ms: bridge.md)")
+                   help="ArduPilot SITL instances flying at once, beside the one PX4 (default %(default)s; on 2 "
+                        "cores 2 lanes beside PX4 let PX4's SIH fall behind real time: bridge.md)")
     p.add_argument("--out", type=Path, required=True)
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
