@@ -43,17 +43,16 @@ class PoseHistory:
     def at(self, t: float, tolerance_s: float) -> tuple[np.ndarray, float] | None:
         """(position, yaw) at ``t``: interpolated inside the history, the nearest pose when ``t`` lies
         at most ``tolerance_s`` outside it, else None."""
-        if not self._t:
-            return None
         k = bisect.bisect_left(self._t, t)
-        if k == 0 or k == len(self._t):
-            end = 0 if k == 0 else -1
-            return self._poses[end] if abs(t - self._t[end]) <= tolerance_s else None
-        t0, t1 = self._t[k - 1], self._t[k]
-        (p0, y0), (p1, y1) = self._poses[k - 1], self._poses[k]
-        if t1 - t0 > 2 * tolerance_s:  # a gap in the odometry: no pose to trust in it
-            nearest = k - 1 if t - t0 <= t1 - t else k
-            return self._poses[nearest] if abs(t - self._t[nearest]) <= tolerance_s else None
-        w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
-        turn = math.remainder(y1 - y0, math.tau)
-        return p0 + w * (p1 - p0), math.remainder(y0 + w * turn, math.tau)
+        if 0 < k < len(self._t) and self._t[k] - self._t[k - 1] <= 2 * tolerance_s:
+            t0, t1 = self._t[k - 1], self._t[k]
+            (p0, y0), (p1, y1) = self._poses[k - 1], self._poses[k]
+            w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
+            turn = math.remainder(y1 - y0, math.tau)
+            return p0 + w * (p1 - p0), math.remainder(y0 + w * turn, math.tau)
+        # beyond the history, or in a gap of the odometry: only a pose within the tolerance
+        near = [i for i in (k - 1, k) if 0 <= i < len(self._t)]
+        if not near:
+            return None
+        nearest = min(near, key=lambda i: abs(t - self._t[i]))
+        return self._poses[nearest] if abs(t - self._t[nearest]) <= tolerance_s else None
