@@ -13,10 +13,10 @@ shadow_predictor:
     rate_hz: 5.0
     time_offset_s: 0.0
     predictor:
-      extraction: {min_area_m2: 8.0, coverage: 0.98, max_area_ratio: 1.5, max_depth: 3, boxy: false, boxy_gain: 1.1,
+      extraction: {min_area_m2: 0.0, coverage: 0.98, max_area_ratio: 1.5, max_depth: 3, boxy: false, boxy_gain: 1.1,
         z_center_m: 80.0, z_semi_axis_m: 55.0}
       tracker: {dt: 0.2, position_noise_m: 0.5, axis_noise_m: 0.5, accel_noise: 0.2, growth_noise: 0.05,
-        confirm_hits: 3, max_misses: 5, n_sigma: 2.0}
+        confirm_hits: 3, max_misses: 5, overlap: true, n_sigma: 2.0}
       horizon_s: 2.0
       recast_deg: 0.05
       observation_memory_s: 2.0

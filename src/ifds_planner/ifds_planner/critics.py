@@ -64,11 +64,14 @@ class ObstacleCritic:
         return np.where(shell, 1.0 / np.maximum(g - 1.0, 1e-9) - 1.0 / (self.gamma_safe - 1.0), 0.0)
 
     def score(self, r: Rollout) -> np.ndarray:
-        g = r.gammas
+        return self.score_gammas(r.gammas, r.gamma_now)
+
+    def score_gammas(self, g: np.ndarray, gamma_now: np.ndarray) -> np.ndarray:
+        """The score of Γ (C, N, K) along each rollout, given Γ (K,) at its start."""
         if g.shape[-1] == 0:
             return np.zeros(g.shape[0])
         cost = self.shell_penalty(g).sum(axis=(1, 2))
-        floor = np.minimum(r.gamma_now, 1.0)
+        floor = np.minimum(gamma_now, 1.0)
         bad = np.any(np.where(floor < 1.0, g < floor, g <= 1.0), axis=(1, 2))
         return np.where(bad, np.inf, cost)
 

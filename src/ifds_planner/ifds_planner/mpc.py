@@ -1,9 +1,10 @@
 """IFDS + receding-horizon optimisation (paper §3.4, eq. 3-11 … 3-16).
 
-Each cycle, for the K obstacles in range, C candidate IFDS parameter sets
-(ρ_k, σ_k, θ_k per obstacle, and a speed scale) are rolled out N steps of ΔT
+Each cycle, for the K (≤ ``max_obstacles``) nearest obstacles in range, C candidate IFDS parameter
+sets (ρ_k, σ_k, θ_k per obstacle, and a speed scale) are rolled out N steps of ΔT
 through the modulated field and a vehicle model with the envelope's limits,
-against the obstacles' predicted motion. The critics score each rollout;
+against the obstacles' predicted motion. The critics score each rollout, the
+obstacle critic against every obstacle in range (those beyond the K too);
 infeasible ones cost ∞; the first step of the cheapest becomes the setpoint.
 By default the rollout and the critics run compiled (``ifds_planner.kernel``,
 numba); ``rollout`` and ``score`` below are the numpy reference it is tested
@@ -39,7 +40,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -175,14 +176,33 @@ class IfdsMpcPlanner:
         self._refined = None
 
     # -- candidates -----------------------------------------------------------------
-    def _in_range(self, position: np.ndarray, obs: ObstacleArrays) -> ObstacleArrays:
+    def _ranked(self, position: np.ndarray, obs: ObstacleArrays) -> ObstacleArrays:
+        """The obstacles within the influence range, nearest (expanded) surface first."""
         if len(obs) == 0:
             return obs
         reach = np.linalg.norm(obs.center[:, :2] - position[:2], axis=1) - np.max(
             obs.semi_axes[:, :2] * obs.expansion[:, :2], axis=1)
         order = np.argsort(reach)
-        keep = order[reach[order] < self.config.influence_range_m][: self.config.max_obstacles]
-        return obs.subset(keep)
+        return obs.subset(order[reach[order] < self.config.influence_range_m])
+
+    def _in_range(self, position: np.ndarray, obs: ObstacleArrays) -> ObstacleArrays:
+        """The ``max_obstacles`` nearest in range: the ones the candidates' fields are modulated by."""
+        return self._ranked(position, obs).subset(slice(0, self.config.max_obstacles))
+
+    def _checked(self, state: UAVState, evaluation: Evaluation, others: ObstacleArrays) -> Evaluation:
+        """The candidates also scored against the obstacles in range beyond the ``max_obstacles`` the
+        fields avoid (ObstacleCritic: a rollout into one is infeasible): the cap bounds the work of the
+        modulation, not what the chosen path may cross, and a river bank's row of small tree shadows
+        fills it."""
+        if len(others) == 0:
+            return evaluation
+        t = self.envelope.dt * np.arange(evaluation.positions.shape[1])
+        centers, axes = others.at(t)
+        g = gamma(evaluation.positions[:, 1:], others, center=centers[1:], axes=axes[1:])
+        g_now = gamma(state.position, others, center=centers[0], axes=axes[0])
+        extra = ObstacleCritic(self.config.gamma_safe).score_gammas(g, g_now)
+        return replace(evaluation, cost=evaluation.cost + self.config.w_obstacle * extra,
+                       min_gamma=np.minimum(evaluation.min_gamma, g.min(axis=(1, 2))))
 
     def candidates(self, state: UAVState, obs: ObstacleArrays) -> dict[str, np.ndarray]:
         """Parameter arrays rho, sigma, theta (C, K), speed (C,), and switches (C,): how
@@ -296,9 +316,15 @@ class IfdsMpcPlanner:
     def plan(self, state: UAVState, obstacles: ObstacleArrays,
              altitude: Altitude = None) -> PlanResult:
         t0 = time.perf_counter()
-        obs = self._in_range(state.position, obstacles)
+        near = self._ranked(state.position, obstacles)
+        k = self.config.max_obstacles
+        obs, others = near.subset(slice(0, k)), near.subset(slice(k, None))
+
+        def evaluate(candidates: dict[str, np.ndarray]) -> Evaluation:
+            return self._checked(state, self.evaluate(state, obs, candidates, altitude), others)
+
         params = self.candidates(state, obs)
-        roll = self.evaluate(state, obs, params, altitude)
+        roll = evaluate(params)
         cost = roll.cost
         best, feasible = self.choose(roll)
         scale = 1.0 if feasible else self.config.fallback_speed_scale
@@ -314,7 +340,7 @@ class IfdsMpcPlanner:
         if feasible and self.optimise and c.refine_rounds and len(obs):
             last = self._refined if self._refined is not None and np.array_equal(self._refined["ids"], obs.ids) \
                 else None
-            won = refine(lambda cand: self.evaluate(state, obs, cand, altitude), params, best, best_cost, self._rng,
+            won = refine(evaluate, params, best, best_cost, self._rng,
                          c.refine_rounds, c.refine_samples, c.refine_elite, max(c.speed_scales), last)
             self._refined = None
             if won is not None:
@@ -326,7 +352,7 @@ class IfdsMpcPlanner:
             self._fallback_dir = None
             self._escape.reset()
         elif c.escape:
-            vel, path = self._escape.plan(state, obs, self.field(state.position[None], altitude=altitude)[0])
+            vel, path = self._escape.plan(state, near, self.field(state.position[None], altitude=altitude)[0])
         else:  # fallback_speed_scale·V0, not of the current speed: repeated fallbacks must not stop the UAV
             if self._fallback_dir is None or not self.config.hold_fallback_heading:
                 self._fallback_dir = vel / max(float(np.linalg.norm(vel)), 1e-9)

@@ -47,6 +47,19 @@ def test_mpc_plan_respects_every_hard_constraint(straight_river):
     assert np.all(gamma(path, obs, center=c, axes=a) > 1.0)
 
 
+@pytest.mark.parametrize("compiled", [True, False])
+def test_an_obstacle_beyond_the_modulated_few_still_bounds_the_plan(straight_river, compiled):
+    """Only the nearest obstacle modulates the field (max_obstacles 1); the one ahead, further by its
+    surface, must still keep the chosen path out of it (and of its margin: Γ > 1 on the expanded one)."""
+    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV, MPCConfig(max_obstacles=1, compiled=compiled))
+    obs = ObstacleArrays.from_obstacles([column(100.0, 17.0, r=2.0), column(118.0, 0.0, r=2.0)]).with_margin(3.0)
+    s = state()
+    assert planner._in_range(s.position, obs).center[:, 1].tolist() == [17.0]  # the side one is modulated
+    path = planner.plan(s, obs).predicted_path
+    c, a = obs.at(ENV.dt * np.arange(len(path)))
+    assert np.all(gamma(path, obs, center=c, axes=a) > 1.0)
+
+
 def test_mpc_picks_the_cheapest_feasible_candidate(straight_river):
     planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV)
     obs = ObstacleArrays.from_obstacles([column(140.0, 3.0)]).with_margin(6.0)

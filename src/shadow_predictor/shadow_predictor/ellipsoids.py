@@ -18,6 +18,11 @@ A component whose section is more than ``max_area_ratio`` times its own area
 (elongated bends, L shapes, merged blobs) is split in two by k-means
 (scipy.cluster.vq, fixed seed) and each half is fitted again, up to
 ``max_depth`` times. The vertical semi-axis spans the flight band.
+
+No component is too small to count: a single 2 m cell of terrain shadow on the water is a shadow
+the survey's truth counts, and a floor of 8 m² let the UAV fly into such cells by the bank (a
+100 m² floor let it graze 12–52 m² tree-shadow specks). ``min_area_m2`` drops smaller components
+for a segmenter whose masks have speckle.
 """
 
 from __future__ import annotations
@@ -35,7 +40,7 @@ from shadow_predictor.raster import Raster
 
 @dataclass(frozen=True)
 class ExtractionConfig:
-    min_area_m2: float = 8.0  # smaller specks are ignored; 100 m² let the UAV graze 12–52 m² tree-shadow specks
+    min_area_m2: float = 0.0  # smaller components are dropped; 0: none is (module doc)
     coverage: float = 0.98  # fraction of a component's cells inside its section
     max_area_ratio: float = 1.5  # section area / component area above which it is split
     max_depth: int = 3

@@ -7,8 +7,16 @@ yaw and the vertical extent are taken from the latest matched measurement.
 
 Association: Mahalanobis distance d² = yᵀ S⁻¹ y of every (track, detection)
 pair, gated at the χ²(4) 99 % quantile, solved by scipy's
-``linear_sum_assignment``. Tracks are tentative until ``confirm_hits``
-matches, and deleted after ``max_misses`` cycles without one; ids never repeat.
+``linear_sum_assignment``. A detection left outside every gate is then taken
+by a track left without one when either's centre lies inside the other's
+section (``overlap``): a camera's footprint (and its memory) reveals a shadow
+a few metres a frame, faster than any growth the model allows, and a shadow
+the gate lost would be born again as a tentative track each frame, unseen by
+the planner while it grows in view (a 26 m × 20 m cloud shadow unpublished
+for 1.2 s, 15 m ahead). The track is re-anchored on that detection (centre and
+extent; its drift velocity kept) and stays confirmed. Tracks are tentative
+until ``confirm_hits`` matches, and deleted after ``max_misses`` cycles
+without one; ids never repeat.
 """
 
 from __future__ import annotations
@@ -21,7 +29,7 @@ from filterpy.kalman import ExtendedKalmanFilter
 from scipy.optimize import linear_sum_assignment
 from scipy.stats import chi2
 
-from glintguard_common.superellipsoid import SuperEllipsoid
+from glintguard_common.superellipsoid import SuperEllipsoid, section_value
 
 H = np.zeros((4, 8))
 H[0, 0] = H[1, 1] = H[2, 4] = H[3, 5] = 1.0
@@ -37,6 +45,7 @@ class TrackerConfig:
     growth_noise: float = 0.05  # process σ of the growth-rate change [m/s²]
     confirm_hits: int = 3
     max_misses: int = 5
+    overlap: bool = True  # re-associate gate misses that overlap (module doc); False: the gate alone
     n_sigma: float = 2.0  # predicted extents inflated by n_sigma · position σ
 
     def __post_init__(self) -> None:
@@ -89,6 +98,21 @@ class Track:
         self.ekf.update(z, HJacobian=lambda x: H, Hx=lambda x: H @ x)
         self.last, self.kind, self.hits, self.misses = obs, kind, self.hits + 1, 0
 
+    def reanchor(self, obs: SuperEllipsoid, kind: str, cfg: TrackerConfig) -> None:
+        """Take a detection outside the gate as this track's: centre and extent restart from it
+        (their covariance from the measurement's, growth rate from zero); the drift velocity stays."""
+        fresh = Track(self.id, obs, cfg, kind)
+        keep = [2, 3]
+        fresh.ekf.x[keep] = self.ekf.x[keep]
+        fresh.ekf.P[np.ix_(keep, keep)] = self.ekf.P[np.ix_(keep, keep)]
+        self.ekf, self.last, self.kind, self.hits, self.misses = fresh.ekf, obs, kind, self.hits + 1, 0
+
+    def inside(self, xy: np.ndarray) -> bool:
+        """Whether a point lies inside this track's predicted horizontal section."""
+        x = self.ekf.x
+        axes = np.array([max(x[4], 0.5), max(x[5], 0.5), 1.0])
+        return bool(section_value(xy, np.array([x[0], x[1], 0.0]), axes, self.last.exponents, self.last.yaw) <= 1.0)
+
     @property
     def velocity(self) -> np.ndarray:
         return self.ekf.x[2:4]
@@ -114,6 +138,8 @@ class ShadowTracker:
                     self.tracks[i].update(detections[j], kinds[j])
                     matched_t.add(i)
                     matched_d.add(j)
+        if self.config.overlap:
+            self._reassociate(detections, kinds, matched_t, matched_d)
         for i, track in enumerate(self.tracks):
             if i not in matched_t:
                 track.misses += 1
@@ -122,6 +148,24 @@ class ShadowTracker:
             if j not in matched_d:
                 self.tracks.append(Track(next(self._ids), det, self.config, kinds[j]))
         return [t for t in self.tracks if t.hits >= self.config.confirm_hits]
+
+    def _reassociate(self, detections: list[SuperEllipsoid], kinds: list[str], matched_t: set[int],
+                     matched_d: set[int]) -> None:
+        """The overlap pass (module doc): the largest unmatched detections first, each to the
+        unmatched track with the most hits (then the nearest) that it overlaps."""
+        order = sorted(set(range(len(detections))) - matched_d,
+                       key=lambda j: -detections[j].semi_axes[0] * detections[j].semi_axes[1])
+        for j in order:
+            det = detections[j]
+            probe = Track(-1, det, self.config)
+            near = [i for i, t in enumerate(self.tracks) if i not in matched_t
+                    and (t.inside(det.center[:2]) or probe.inside(t.ekf.x[:2]))]
+            if near:
+                i = min(near, key=lambda i: (-self.tracks[i].hits,
+                                             float(np.hypot(*(self.tracks[i].ekf.x[:2] - det.center[:2])))))
+                self.tracks[i].reanchor(det, kinds[j], self.config)
+                matched_t.add(i)
+                matched_d.add(j)
 
     def _gated_distances(self, detections: list[SuperEllipsoid]) -> np.ndarray:
         """Mahalanobis d² (tracks × detections), 1e9 outside the gate; all pairs at once."""

@@ -106,3 +106,14 @@ def test_the_component_cache_changes_nothing_and_holds_only_the_last_frame():
         assert [(o.center.tolist(), o.semi_axes.tolist(), o.yaw) for o in cached] == \
                [(o.center.tolist(), o.semi_axes.tolist(), o.yaw) for o in fresh]
         assert len(cache) == 3  # this frame's components, nothing older
+
+
+def test_a_single_shadow_cell_becomes_an_obstacle_that_covers_it():
+    cell = 2.0
+    grid = Raster(np.zeros((20, 20)), (0.0, 0.0), cell)
+    mask = np.zeros(grid.shape, dtype=bool)
+    mask[7, 11] = True  # the cell [22, 24] × [14, 16] m
+    (o,) = extract_obstacles(grid.like(mask))
+    corners = np.array([[x, y, 80.0] for x in (22.0, 24.0) for y in (14.0, 16.0)])
+    assert np.all(gamma(corners, ObstacleArrays.from_obstacles([o])) <= 1.0 + 1e-9)  # the whole cell inside
+    assert extract_obstacles(grid.like(mask), ExtractionConfig(min_area_m2=8.0)) == []  # a floor drops it

@@ -48,3 +48,37 @@ def test_tracks_are_confirmed_then_deleted():
         tracker.step([])
     assert tracker.tracks == []
     assert tracker.step([]) == []
+
+
+def _revealed(config: TrackerConfig) -> list[list]:
+    """A 40 m × 20 m shadow whose visible part grows by 2 m of semi-axis a frame as a camera's
+    footprint slides over it (the centre shifting with it), as the predictor sees it at 5 Hz."""
+    tracker = ShadowTracker(config)
+    out = []
+    for k in range(10):
+        a = min(6.0 + 2.0 * k, 20.0)
+        out.append(tracker.step([blob(100.0 - 20.0 + a, 0.0, a=a, b=min(4.0 + k, 10.0))]))
+    return out
+
+
+def test_a_shadow_growing_into_view_stays_one_confirmed_track():
+    confirmed = _revealed(TrackerConfig(dt=0.2))
+    assert all(len(c) == 1 for c in confirmed[2:])  # published from its third frame on, without a gap
+    assert len({c[0].id for c in confirmed[2:]}) == 1
+    final = confirmed[-1][0]
+    assert abs(final.ekf.x[4] - 20.0) < 1.0 and abs(final.ekf.x[0] - 100.0) < 1.0  # the last look's extent
+    assert np.hypot(*final.velocity) < 2.0  # the reveal is not taken for a drift of 10 m/s
+
+
+def test_without_the_overlap_pass_the_growing_shadow_goes_unpublished():
+    confirmed = _revealed(TrackerConfig(dt=0.2, overlap=False))
+    assert any(len(c) == 0 for c in confirmed[2:])  # the gate alone loses it: the reason for the pass
+
+
+def test_the_overlap_pass_leaves_separate_shadows_apart():
+    tracker = ShadowTracker(TrackerConfig(dt=0.2))
+    for _ in range(3):
+        tracker.step([blob(0.0, 0.0, a=5.0, b=3.0)])
+    # a new shadow 30 m off: outside the gate and not overlapping, so a new, tentative track
+    tracker.step([blob(0.0, 0.0, a=5.0, b=3.0), blob(30.0, 0.0, a=5.0, b=3.0)])
+    assert sorted(t.hits for t in tracker.tracks) == [1, 4]
