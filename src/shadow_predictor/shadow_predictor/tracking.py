@@ -14,7 +14,11 @@ a few metres a frame, faster than any growth the model allows, and a shadow
 the gate lost would be born again as a tentative track each frame, unseen by
 the planner while it grows in view (a 26 m × 20 m cloud shadow unpublished
 for 1.2 s, 15 m ahead). The track is re-anchored on that detection (centre and
-extent; its drift velocity kept) and stays confirmed. Tracks are tentative
+extent; its drift velocity kept) and stays confirmed. With it, a new detection
+whose centre lies inside a confirmed track's predicted section is a piece of
+that shadow, born confirmed with its drift: a large shadow's split into ellipses
+changes from frame to frame, and its pieces nearest the UAV were otherwise
+tentative, unpublished, while the UAV flew at them. Other tracks are tentative
 until ``confirm_hits`` matches, and deleted after ``max_misses`` cycles
 without one; ids never repeat.
 """
@@ -102,20 +106,30 @@ class Track:
         """Take a detection outside the gate as this track's: centre and extent restart from it
         (their covariance from the measurement's, growth rate from zero); the drift velocity stays."""
         fresh = Track(self.id, obs, cfg, kind)
-        keep = [2, 3]
-        fresh.ekf.x[keep] = self.ekf.x[keep]
-        fresh.ekf.P[np.ix_(keep, keep)] = self.ekf.P[np.ix_(keep, keep)]
-        self.ekf, self.last, self.kind, self.hits, self.misses = fresh.ekf, obs, kind, self.hits + 1, 0
+        fresh.inherit(self, self.hits + 1)
+        self.ekf, self.last, self.kind, self.hits, self.misses = fresh.ekf, obs, kind, fresh.hits, 0
 
-    def inside(self, xy: np.ndarray) -> bool:
-        """Whether a point lies inside this track's predicted horizontal section."""
+    def inherit(self, parent: Track, hits: int) -> None:
+        """A new track that is a piece of ``parent``: confirmed with ``hits``, drifting as the parent does."""
+        keep = [2, 3]
+        self.ekf.x[keep] = parent.ekf.x[keep]
+        self.ekf.P[np.ix_(keep, keep)] = parent.ekf.P[np.ix_(keep, keep)]
+        self.hits = hits
+
+    def section(self) -> tuple[np.ndarray, ...]:
+        """(centre, semi-axes, exponents, yaw) of this track's horizontal section now."""
         x = self.ekf.x
-        axes = np.array([max(x[4], 0.5), max(x[5], 0.5), 1.0])
-        return bool(section_value(xy, np.array([x[0], x[1], 0.0]), axes, self.last.exponents, self.last.yaw) <= 1.0)
+        return (np.array([x[0], x[1], 0.0]), np.array([max(x[4], 0.5), max(x[5], 0.5), 1.0]),
+                self.last.exponents, np.array(self.last.yaw))
 
     @property
     def velocity(self) -> np.ndarray:
         return self.ekf.x[2:4]
+
+
+def _inside(section: tuple[np.ndarray, ...], xy: np.ndarray) -> bool:
+    """Whether a point lies inside a horizontal section (Track.section)."""
+    return bool(section_value(xy, *section) <= 1.0)
 
 
 class ShadowTracker:
@@ -130,6 +144,7 @@ class ShadowTracker:
         kinds = kinds or ["shadow"] * len(detections)
         for track in self.tracks:
             track.predict()
+        sections = [t.section() for t in self.tracks]  # predicted, before any update
         cost = self._gated_distances(detections)
         matched_t, matched_d = set(), set()
         if cost.size:
@@ -139,27 +154,33 @@ class ShadowTracker:
                     matched_t.add(i)
                     matched_d.add(j)
         if self.config.overlap:
-            self._reassociate(detections, kinds, matched_t, matched_d)
+            self._reassociate(detections, kinds, sections, matched_t, matched_d)
         for i, track in enumerate(self.tracks):
             if i not in matched_t:
                 track.misses += 1
+        confirmed = [(t, sec) for t, sec in zip(self.tracks, sections, strict=True)
+                     if t.hits >= self.config.confirm_hits] if self.config.overlap else []
         self.tracks = [t for t in self.tracks if t.misses <= self.config.max_misses]
         for j, det in enumerate(detections):
             if j not in matched_d:
-                self.tracks.append(Track(next(self._ids), det, self.config, kinds[j]))
+                track = Track(next(self._ids), det, self.config, kinds[j])
+                parent = next((t for t, sec in confirmed if _inside(sec, det.center[:2])), None)
+                if parent is not None:  # a piece of a confirmed shadow (module doc)
+                    track.inherit(parent, self.config.confirm_hits)
+                self.tracks.append(track)
         return [t for t in self.tracks if t.hits >= self.config.confirm_hits]
 
-    def _reassociate(self, detections: list[SuperEllipsoid], kinds: list[str], matched_t: set[int],
-                     matched_d: set[int]) -> None:
+    def _reassociate(self, detections: list[SuperEllipsoid], kinds: list[str], sections: list[tuple],
+                     matched_t: set[int], matched_d: set[int]) -> None:
         """The overlap pass (module doc): the largest unmatched detections first, each to the
         unmatched track with the most hits (then the nearest) that it overlaps."""
         order = sorted(set(range(len(detections))) - matched_d,
                        key=lambda j: -detections[j].semi_axes[0] * detections[j].semi_axes[1])
         for j in order:
             det = detections[j]
-            probe = Track(-1, det, self.config)
+            probe = Track(-1, det, self.config).section()
             near = [i for i, t in enumerate(self.tracks) if i not in matched_t
-                    and (t.inside(det.center[:2]) or probe.inside(t.ekf.x[:2]))]
+                    and (_inside(sections[i], det.center[:2]) or _inside(probe, t.ekf.x[:2]))]
             if near:
                 i = min(near, key=lambda i: (-self.tracks[i].hits,
                                              float(np.hypot(*(self.tracks[i].ekf.x[:2] - det.center[:2])))))

@@ -82,3 +82,23 @@ def test_the_overlap_pass_leaves_separate_shadows_apart():
     # a new shadow 30 m off: outside the gate and not overlapping, so a new, tentative track
     tracker.step([blob(0.0, 0.0, a=5.0, b=3.0), blob(30.0, 0.0, a=5.0, b=3.0)])
     assert sorted(t.hits for t in tracker.tracks) == [1, 4]
+
+
+def test_the_pieces_of_a_confirmed_shadow_are_published_in_the_frame_it_splits():
+    tracker = ShadowTracker(TrackerConfig(dt=0.2))
+    for k in range(5):  # a 20 m × 12 m shadow drifting at 1 m/s along x
+        tracker.step([blob(0.2 * k, 0.0, a=20.0, b=12.0)])
+    # the extraction now splits it in three (as k-means does when its outline changes)
+    pieces = [blob(x, y, a=7.0, b=6.0) for x, y in ((-12.0, 0.0), (1.0, 4.0), (13.0, -2.0))]
+    confirmed = tracker.step(pieces)
+    centres = sorted(round(float(t.ekf.x[0])) for t in confirmed)
+    assert centres == [-12, 1, 13]  # every piece, not only the one the old track took
+    assert all(abs(t.velocity[0] - 1.0) < 0.5 for t in confirmed)  # with the shadow's drift
+
+
+def test_a_new_shadow_beside_a_confirmed_one_is_not_confirmed_at_once():
+    tracker = ShadowTracker(TrackerConfig(dt=0.2))
+    for _ in range(4):
+        tracker.step([blob(0.0, 0.0, a=20.0, b=12.0)])
+    confirmed = tracker.step([blob(0.0, 0.0, a=20.0, b=12.0), blob(0.0, 40.0, a=7.0, b=6.0)])
+    assert [round(float(t.ekf.x[1])) for t in confirmed] == [0]  # the one 40 m off waits for its hits
