@@ -49,7 +49,7 @@ class TrackerConfig:
     growth_noise: float = 0.05  # process σ of the growth-rate change [m/s²]
     confirm_hits: int = 3
     max_misses: int = 5
-    overlap: bool = True  # re-associate gate misses that overlap (module doc); False: the gate alone
+    overlap: bool = True  # the overlap pass and confirmed pieces (module doc); False: the gate alone
     n_sigma: float = 2.0  # predicted extents inflated by n_sigma · position σ
 
     def __post_init__(self) -> None:
