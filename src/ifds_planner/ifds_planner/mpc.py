@@ -144,9 +144,10 @@ class IfdsMpcPlanner:
         self.config = config or MPCConfig()
         self.optimise = optimise
         c = self.config
+        self._obstacle_critic = ObstacleCritic(c.gamma_safe)  # also scores the obstacles beyond the K (_checked)
         self.critics = [
             (c.w_tracking, TrackingCritic()),
-            (c.w_obstacle, ObstacleCritic(c.gamma_safe)),
+            (c.w_obstacle, self._obstacle_critic),
             (c.w_smooth, SmoothnessCritic(c.mu_heading, c.mu_path_angle, c.squared_smoothness, envelope.dt)),
             (1.0, EnvelopeCritic(envelope.max_turn_rate * envelope.dt, envelope.min_flight_path_angle,
                                  envelope.max_flight_path_angle, envelope.min_altitude, envelope.max_altitude)),
@@ -200,7 +201,7 @@ class IfdsMpcPlanner:
         centers, axes = others.at(t)
         g = gamma(evaluation.positions[:, 1:], others, center=centers[1:], axes=axes[1:])
         g_now = gamma(state.position, others, center=centers[0], axes=axes[0])
-        extra = ObstacleCritic(self.config.gamma_safe).score_gammas(g, g_now)
+        extra = self._obstacle_critic.score_gammas(g, g_now)
         return replace(evaluation, cost=evaluation.cost + self.config.w_obstacle * extra,
                        min_gamma=np.minimum(evaluation.min_gamma, g.min(axis=(1, 2))))
 

@@ -117,14 +117,20 @@ class Track:
         self.hits = hits
 
     def section(self) -> tuple[np.ndarray, ...]:
-        """(centre, semi-axes, exponents, yaw) of this track's horizontal section now."""
+        """This track's horizontal section now (``_section``)."""
         x = self.ekf.x
-        return (np.array([x[0], x[1], 0.0]), np.array([max(x[4], 0.5), max(x[5], 0.5), 1.0]),
-                self.last.exponents, np.array(self.last.yaw))
+        return _section(x[0], x[1], x[4], x[5], self.last)
 
     @property
     def velocity(self) -> np.ndarray:
         return self.ekf.x[2:4]
+
+
+def _section(cx: float, cy: float, a: float, b: float, shape: SuperEllipsoid) -> tuple[np.ndarray, ...]:
+    """(centre, semi-axes, exponents, yaw) of a horizontal section, as ``section_value`` takes them:
+    centre and semi-axes given, exponents and yaw from ``shape``."""
+    return (np.array([cx, cy, 0.0]), np.array([max(a, 0.5), max(b, 0.5), 1.0]), shape.exponents,
+            np.array(shape.yaw))
 
 
 def _inside(section: tuple[np.ndarray, ...], xy: np.ndarray) -> bool:
@@ -178,7 +184,7 @@ class ShadowTracker:
                        key=lambda j: -detections[j].semi_axes[0] * detections[j].semi_axes[1])
         for j in order:
             det = detections[j]
-            probe = Track(-1, det, self.config).section()
+            probe = _section(det.center[0], det.center[1], det.semi_axes[0], det.semi_axes[1], det)
             near = [i for i, t in enumerate(self.tracks) if i not in matched_t
                     and (_inside(sections[i], det.center[:2]) or _inside(probe, t.ekf.x[:2]))]
             if near:
