@@ -27,6 +27,7 @@ LENS = dict(vignetting_polynomial=(0.0, 9.4e-5, 0.0, 2.5e-9), vignetting_centre_
 REAL = replace(BASE, misregistration_px=3.0, blur_px=0.35, sparkle=0.02, auto_exposure=True, **LENS)
 CONDITIONS = {  # name: (renderer, altitude, ImagePerception options)
     "default (100 m)": (BASE, 100.0, {}),
+    "default, no exposure metadata (measured)": (BASE, 100.0, {"exposure_known": False}),
     "60 m": (BASE, 60.0, {}),
     "40 m (DFAA's floor)": (BASE, 40.0, {}),
     "no illumination change": (replace(BASE, illumination_drop=0.0, illumination_gradient=0.0), 100.0, {}),
@@ -48,6 +49,7 @@ CONDITIONS = {  # name: (renderer, altitude, ImagePerception options)
     "auto-exposure, from the metadata": (replace(BASE, auto_exposure=True), 100.0, {}),
     "auto-exposure, no metadata": (replace(BASE, auto_exposure=True), 100.0, {"exposure_known": False}),
     "every effect above at its realistic strength": (REAL, 100.0, {}),
+    "the same, no exposure metadata (as through ROS)": (REAL, 100.0, {"exposure_known": False}),
 }
 
 

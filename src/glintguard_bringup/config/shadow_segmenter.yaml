@@ -16,4 +16,5 @@ shadow_segmenter:
     segmentation: {min_contrast: 0.4, min_separation: 3.0, min_shadow_fraction: 0.002, saturation_dn: 4095.0,
       dark_dn: 0.0, glint_threshold: 0.001, wind_speed_mps: 3.0, wind_toward_deg: 0.0, tilt_rad: 0.0,
       min_cell_pixels: 3, lit_level_gain: 0.3, coregister: true, sparkle_log: 1.0,
-      flat_field_polynomial: [], flat_field_centre_px: []}
+      flat_field_polynomial: [], flat_field_centre_px: [],
+      exposure_overlap_cells: 50}

@@ -51,7 +51,7 @@ class ImagePerception:
     def frame(self, t: float, position: np.ndarray, yaw: float) -> Segmentation:
         rendered = self.renderer.frame(t, position, yaw)
         return self.core.step(rendered.image, self.renderer.pinhole, position, yaw, self.renderer.sun,
-                              rendered.exposure if self.exposure_known else 1.0)
+                              rendered.exposure if self.exposure_known else None)
 
 
 class PredictedShadows:

@@ -3,7 +3,9 @@
 Per frame:
 
 0. a real camera's frame is first made whole: its bands co-registered (``registration``: each lens
-   sees the scene a few pixels apart), the exposure its metadata gives divided out, and the pixels
+   sees the scene a few pixels apart), the exposure divided out (from the image's metadata, or,
+   without it, measured on the water cells this frame shares with the previous one: their median
+   change of brightness; step 2), and the pixels
    that hold a wave facet's flash (brighter than their 5 × 5 neighbourhood's median by
    ``sparkle_log``, e^1 ≈ 2.7×; a shadow's edge is only e^0.75 from the sunlit side, so it never
    looks like one) left out of everything below;
@@ -14,9 +16,13 @@ Per frame:
 2. each pixel whose ray reaches mapped water adds its b to its cell of the water grid: a cell's
    b is the mean of its pixels (≥ ``min_cell_pixels``; fewer: unknown). Averaging at the output's
    resolution takes out pixel noise and keeps the 1–2 cell tree shadows along the banks (a 3 × 3
-   median filter of the pixels erased them). Cells with a saturated or glint pixel (Cox–Munk
-   L_GN above SeaDAS's moderate 0.001 for that pixel's sun–water–camera geometry,
-   ``shadow_predictor.glint``; at the high flag, 0.005, the halo still adds ~25 % in the near
+   median filter of the pixels erased them). Without the exposure in the metadata, the frame's is
+   the median of its cells' b less the previous frame's (exposure divided out) over the cells both
+   saw outside the glint: 5 Hz frames share most of their footprint and a shadow's edge moves a
+   metre a frame, so the median sees the camera's change and not the shadows'; a frame that shares
+   fewer than ``exposure_overlap_cells`` with the last keeps the last exposure. Cells with a
+   saturated or glint pixel (Cox–Munk L_GN above SeaDAS's moderate 0.001 for that pixel's
+   sun–water–camera geometry, ``shadow_predictor.glint``; at the high flag, 0.005, the halo still adds ~25 % in the near
    infrared, as much as a faint shadow takes) stay out of the statistics;
 3. a least-squares plane in the image coordinates is removed from the cells' b: a slow
    gradient of the light across the image (e.g. a cloud's edge). It is fitted to the brighter
@@ -76,12 +82,13 @@ class SegmentationConfig:
     sparkle_log: float = 1.0  # a pixel this far above its neighbourhood's median b is a facet's flash
     flat_field_polynomial: tuple[float, ...] = ()  # the lens's calibrated vignetting, k1 … k6; empty: cos⁴
     flat_field_centre_px: tuple[float, ...] = ()  # its centre (cx, cy); empty: the camera info's principal point
+    exposure_overlap_cells: int = 50  # cells shared with the last frame to measure an unknown exposure (step 2)
 
     def __post_init__(self) -> None:
         if self.min_contrast <= 0 or self.min_separation < 0 or not 0 <= self.min_shadow_fraction < 1 \
-                or self.min_cell_pixels < 1:
+                or self.min_cell_pixels < 1 or self.exposure_overlap_cells < 1:
             raise ValueError("min_contrast must be > 0, min_separation >= 0, min_shadow_fraction in [0, 1), "
-                             "min_cell_pixels >= 1")
+                             "min_cell_pixels and exposure_overlap_cells >= 1")
         if self.saturation_dn <= self.dark_dn or self.glint_threshold <= 0 or self.wind_speed_mps < 0:
             raise ValueError("saturation_dn must exceed dark_dn; glint_threshold > 0; wind_speed_mps >= 0")
         if not (0 <= self.tilt_rad < np.pi / 2 and 0 < self.lit_level_gain <= 1):
@@ -126,6 +133,8 @@ class ImageShadowCore:
         self.lit_level = np.nan
         self.registration = BandRegistration() if self.config.coregister else None
         self._pinhole: Pinhole | None = None
+        self._log_exposure = 0.0  # the last frame's, relative to the calibration's
+        self._last_cells: tuple[np.ndarray, np.ndarray] = (np.zeros(0, dtype=int), np.zeros(0))  # (cells, b)
 
     def _camera(self, pinhole: Pinhole) -> None:
         if pinhole != self._pinhole:
@@ -139,11 +148,12 @@ class ImageShadowCore:
             self._coords = np.column_stack((np.ones(u.size), u.ravel() / pinhole.width, v.ravel() / pinhole.height))
 
     def step(self, image: np.ndarray, pinhole: Pinhole, position: np.ndarray, yaw: float,
-             sun: SunPosition, exposure: float = 1.0) -> Segmentation:
+             sun: SunPosition, exposure: float | None = None) -> Segmentation:
         """``image`` (height, width[, bands]) from the camera at ``position`` (ENU, z above the water), taken
-        at ``exposure`` (exposure time × gain, relative to the calibration's; the image's metadata)."""
+        at ``exposure`` (exposure time × gain, relative to the calibration's; the image's metadata), or
+        with None, at an exposure measured from the previous frame (step 2)."""
         c = self.config
-        if not (np.isfinite(exposure) and exposure > 0):
+        if exposure is not None and not (np.isfinite(exposure) and exposure > 0):
             raise ValueError(f"exposure must be finite and positive, got {exposure}")
         img = np.asarray(image, dtype=float)
         img = img[..., None] if img.ndim == 2 else img
@@ -164,7 +174,7 @@ class ImageShadowCore:
             log_img, seen = self.registration.register(log_img)
             water &= seen.ravel()
         bright = np.any(log_img >= np.log(c.saturation_dn - c.dark_dn) - 1e-6, axis=-1)
-        b_img = np.mean(log_img, axis=-1) - self._log_falloff - np.log(exposure)
+        b_img = np.mean(log_img, axis=-1) - self._log_falloff
         flash = b_img > median_filter(b_img, size=5, mode="nearest") + c.sparkle_log
         bright &= ~flash
         if not sun.below_horizon:
@@ -181,6 +191,10 @@ class ImageShadowCore:
 
         cell_b, coords = mean(b), np.column_stack([mean(self._coords[:, k]) for k in range(3)])
         glint = mean(bright.ravel().astype(float)) > 0
+        self._log_exposure = float(np.log(exposure)) if exposure is not None else \
+            self._measured_log_exposure(known[~glint], cell_b[~glint])
+        cell_b -= self._log_exposure
+        self._last_cells = (known[~glint], cell_b[~glint])
         frame = np.full(ny * nx, UNKNOWN, dtype=np.int8)
         tau = np.nan
         if np.sum(~glint) >= 3:
@@ -189,6 +203,15 @@ class ImageShadowCore:
         glint_grid = np.zeros(ny * nx, dtype=bool)
         glint_grid[known] = glint
         return Segmentation(frame.reshape(ny, nx), glint_grid.reshape(ny, nx), tau)
+
+    def _measured_log_exposure(self, cells: np.ndarray, b: np.ndarray) -> float:
+        """log exposure of a frame without metadata: the median of ``b`` (cells' log brightness, sorted
+        cell indices) less the last frame's over the cells both saw (step 2)."""
+        last_cells, last_b = self._last_cells
+        _, now, before = np.intersect1d(cells, last_cells, assume_unique=True, return_indices=True)
+        if len(now) < self.config.exposure_overlap_cells:
+            return self._log_exposure  # too little in common: the last frame's
+        return float(np.median(b[now] - last_b[before]))
 
     def _classify(self, b: np.ndarray, coords: np.ndarray, stats: np.ndarray) -> tuple[float, np.ndarray]:
         """Shadow among the cells' brightness ``b``, the threshold drawn from the ``stats`` ones."""

@@ -28,15 +28,16 @@ def _ground() -> np.ndarray:
 
 
 def frame_of(light: float = 1.0, gradient: float = 0.0, shadow: bool = True, noise: float = 0.02,
-             sun: SunPosition | None = None, seed: int = 0, falloff: np.ndarray | None = None) -> np.ndarray:
-    """4 bands: sunlit water 1000 DN × light, 40 % of it in the disc's shadow, a linear gradient of the
-    light across the image, cos⁴ vignetting (or ``falloff``), multiplicative noise; with ``sun``, glint
-    outside the shadow: GLINT_DN × Cox–Munk's L_GN (+25 % at the moderate flag, saturated near the
-    specular point)."""
+             sun: SunPosition | None = None, seed: int = 0, falloff: np.ndarray | None = None,
+             inside: np.ndarray | None = None) -> np.ndarray:
+    """4 bands: sunlit water 1000 DN × light, 40 % of it in the disc's shadow (or the pixels ``inside``),
+    a linear gradient of the light across the image, cos⁴ vignetting (or ``falloff``), multiplicative
+    noise; with ``sun``, glint outside the shadow: GLINT_DN × Cox–Munk's L_GN (+25 % at the moderate
+    flag, saturated near the specular point)."""
     xy = _ground()
     u = np.linspace(-1, 1, CAM.width)[None, :]
     dn = 1000.0 * light * (1 + gradient * u) * (cos4_falloff(CAM.pixel_rays()) if falloff is None else falloff)
-    inside = np.linalg.norm(xy - CENTRE, axis=-1) < RADIUS
+    inside = np.linalg.norm(xy - CENTRE, axis=-1) < RADIUS if inside is None else inside
     if shadow:
         dn = np.where(inside, 0.4 * dn, dn)
     if sun is not None:
@@ -60,7 +61,8 @@ def edge_cells() -> np.ndarray:
 
 
 def segment(core: ImageShadowCore, image: np.ndarray, sun: SunPosition = LOW_SUN):
-    return core.step(image, CAM, *POSE, sun)
+    """A frame of a camera at a fixed exposure, as its metadata says."""
+    return core.step(image, CAM, *POSE, sun, exposure=1.0)
 
 
 def test_the_disc_is_found_and_only_its_rim_can_differ():
@@ -187,6 +189,21 @@ def test_the_exposure_in_the_metadata_is_divided_out():
     assert np.all(halved[halved >= 0] == FREE)
     with pytest.raises(ValueError, match="exposure"):
         core.step(frame_of(), CAM, *POSE, LOW_SUN, exposure=0.0)
+
+
+@pytest.mark.parametrize("measured", [True, False])
+def test_without_metadata_the_exposure_is_measured_from_the_last_frame(measured):
+    """A shadow's edge sweeps over the footprint, 2 m a frame, then the camera's auto-exposure brings
+    the frame, now wholly in shadow, up to ×2.5 in ten frames: as bright as the sunlit water of the
+    first. Measured from the overlap with the last frame it stays all shadow; taken as the
+    calibration's exposure (the wrong metadata), it turns sunlit."""
+    core, x = ImageShadowCore(WATER), _ground()[..., 0]
+    sweep = [(x < edge, 1.0) for edge in np.arange(-30.0, 31.0, 2.0)]
+    ramp = [(x < np.inf, gain) for gain in np.linspace(1.15, 2.5, 10)]
+    for k, (inside, exposure) in enumerate(sweep + ramp):
+        image = np.minimum(frame_of(inside=inside, seed=k) * exposure, 4095.0)
+        out = core.step(image, CAM, *POSE, LOW_SUN, exposure=None if measured else 1.0).frame
+    assert np.all(out[out >= 0] == (SHADOW if measured else FREE))
 
 
 def test_the_node_core_needs_camera_info_and_a_pose_near_the_frame():
