@@ -44,7 +44,10 @@ Per frame:
    below the recent sunlit level (an exponential average); cells darker than the sunlit level by
    ``min_contrast`` are shadow either way;
 6. every known cell is classified, glint ones too: glint needs the direct sun, so under a glint a
-   shadow is dark as anywhere. 100 shadow, 0 sunlit, −1 unknown (outside the image, land).
+   shadow is dark as anywhere. A frame the glint model flags (nearly) whole, with fewer than 3
+   statistics cells (a high sun over wind-roughened water), is classified against the sunlit level
+   of the recent frames alone, as in step 5: left unknown, it hid a 60 m cloud shadow the UAV flew
+   into. 100 shadow, 0 sunlit, −1 unknown (outside the image, land).
 """
 
 from __future__ import annotations
@@ -200,6 +203,8 @@ class ImageShadowCore:
         if np.sum(~glint) >= 3:
             tau, shadow = self._classify(cell_b, coords, ~glint)
             frame[known] = np.where(shadow, SHADOW, FREE)
+        elif np.isfinite(self.lit_level):  # the glint over (nearly) all of it: against the recent sunlit level
+            frame[known] = np.where(cell_b < self.lit_level - c.min_contrast, SHADOW, FREE)
         glint_grid = np.zeros(ny * nx, dtype=bool)
         glint_grid[known] = glint
         return Segmentation(frame.reshape(ny, nx), glint_grid.reshape(ny, nx), tau)

@@ -107,6 +107,22 @@ def test_under_a_high_sun_the_glint_makes_no_shadow_and_hides_none():
     assert np.all(clear[clear >= 0] == FREE)
 
 
+def test_a_frame_the_glint_flags_whole_is_judged_against_the_recent_sunlit_level():
+    """A glint threshold so low that under the high sun every cell is flagged: no statistics cells.
+    After a sunlit frame the disc is still found (a shadow has no glint); with no sunlit level yet,
+    the frame stays unknown."""
+    config = SegmentationConfig(glint_threshold=1e-6)
+    blind = segment(ImageShadowCore(WATER, config), frame_of(sun=HIGH_SUN), HIGH_SUN)
+    assert np.all(blind.frame == -1)
+    core = ImageShadowCore(WATER, config)
+    segment(core, frame_of(shadow=False), LOW_SUN)  # the low sun's glint lies off most of the image
+    out = segment(core, frame_of(sun=HIGH_SUN, seed=1), HIGH_SUN)
+    known = out.frame >= 0
+    assert known.sum() > 100 and np.all(out.glint[known])
+    seen, true = out.frame == SHADOW, true_cells()
+    np.testing.assert_array_equal(seen[known & ~edge_cells()], true[known & ~edge_cells()])
+
+
 def test_bad_frames_and_settings_are_refused():
     core = ImageShadowCore(WATER)
     with pytest.raises(ValueError):
