@@ -194,10 +194,11 @@ class ImageShadowCore:
 
         cell_b, coords = mean(b), np.column_stack([mean(self._coords[:, k]) for k in range(3)])
         glint = mean(bright.ravel().astype(float)) > 0
+        stats = known[~glint]
         self._log_exposure = float(np.log(exposure)) if exposure is not None else \
-            self._measured_log_exposure(known[~glint], cell_b[~glint])
+            self._measured_log_exposure(stats, cell_b[~glint])
         cell_b -= self._log_exposure
-        self._last_cells = (known[~glint], cell_b[~glint])
+        self._last_cells = (stats, cell_b[~glint])
         frame = np.full(ny * nx, UNKNOWN, dtype=np.int8)
         tau = np.nan
         if np.sum(~glint) >= 3:
