@@ -14,6 +14,7 @@ sim_bridge:
     map_origin: [0.0, 0.0]  # map position of home; the launch file sets the mission's start
     mission_file: ''  # a geographic mission (glintguard mission import) is placed by the autopilot's GPS origin
     max_mission_distance_m: 1000.0  # refuse a geographic mission whose start is farther from the vehicle
+    camera_tilt_rad: 0.0  # base_link -> camera_optical_frame on /tf_static: the shadow segmenter's tilt_rad
     bridge:
       autopilot: auto
       stream_hz: 20.0

@@ -9,8 +9,10 @@ camera_output:=image (with sim_camera:=true) renders camera frames instead of pe
 the shadow segmenter turns them into the predictor's observed masks; on a real UAV, start
 shadow_segmenter_node on the camera driver's camera/image_raw and camera/camera_info.
 
-A geographic mission (``glintguard mission import``) is refused here at night or with the sun below
-its minimum (at the wall clock, or at sun_utc); the bridge places it by the autopilot's GPS origin.
+The survey is refused here at night or with the sun below its minimum (at the wall clock, or at
+sun_utc), at a geographic mission's site (``glintguard mission import``) or, for a generated mission,
+at the predictor's latitude/longitude; the bridge places a geographic mission by the autopilot's GPS
+origin.
 
 Every node reads its YAML from ``config_dir`` (the package's config/ by default). The mission file
 and the vehicle set the few values that differ per flight (glintguard_common.deployment): the map
@@ -27,7 +29,9 @@ from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction
 from launch_ros.actions import Node, PushRosNamespace
 
 from glintguard_common.deployment import node_overrides
-from shadow_predictor.site import Site
+from glintguard_common.params import load_node_params
+from shadow_predictor.core import PredictorNodeConfig
+from shadow_predictor.site import SunPlace
 
 NODES = (("shadow_predictor", "shadow_predictor_node"), ("dfaa_altitude", "dfaa_altitude_node"),
          ("ifds_planner", "ifds_planner_node"), ("sim_bridge", "sim_bridge_node"))
@@ -45,17 +49,19 @@ def _time_offset(sun_utc: str) -> float:
     return when.timestamp() - datetime.now(UTC).timestamp()
 
 
-def _refusal(mission_file: str, sun_utc: str) -> str:
-    """Why a geographic mission cannot be flown now (or at ``sun_utc``): night, a sun too low; "" if it can."""
-    site = Site.from_mission(mission_file)
-    if site is None:
-        return ""
-    return site.refusal(datetime.now(UTC) + timedelta(seconds=_time_offset(sun_utc)))
+def _refusal(mission_file: str, sun_utc: str, config_dir: str) -> str:
+    """Why the survey cannot be flown now (or at ``sun_utc``): night, a sun too low; "" if it can. The
+    place is the mission's site, or for a generated mission the predictor's latitude/longitude."""
+    yaml = load_node_params(os.path.join(config_dir, "shadow_predictor.yaml"), "shadow_predictor")
+    default = PredictorNodeConfig()
+    lat, lon, alt = (float(yaml.get(k, getattr(default, k))) for k in ("latitude", "longitude", "site_altitude_m"))
+    return SunPlace.of_mission(mission_file, lat, lon, alt).refusal(
+        datetime.now(UTC) + timedelta(seconds=_time_offset(sun_utc)))
 
 
 def _suite(context) -> list:
     arg = {name: context.launch_configurations[name] for name in context.launch_configurations}
-    refusal = _refusal(arg["mission_file"], arg["sun_utc"])
+    refusal = _refusal(arg["mission_file"], arg["sun_utc"], arg["config_dir"])
     if refusal:
         raise RuntimeError(f"the survey is refused: {refusal}")
     flag = {name: arg[name] == "true" for name in FLAGS}
@@ -64,7 +70,8 @@ def _suite(context) -> list:
     per_node = node_overrides(arg["mission_file"], vehicle)
     per_node["sim_bridge"].update({"connection_url": arg["connection_url"], "bridge.autopilot": autopilot,
                                    "bridge.allow_arming": flag["allow_arming"]})
-    per_node["shadow_predictor"] = per_node["shadow_segmenter"] = {"time_offset_s": _time_offset(arg["sun_utc"])}
+    for name in ("shadow_predictor", "shadow_segmenter"):
+        per_node.setdefault(name, {})["time_offset_s"] = _time_offset(arg["sun_utc"])
     images = arg["camera_output"] == "image"
     per_node["shadow_camera"] = {"output": arg["camera_output"]}
     common = {"use_sim_time": flag["use_sim_time"]}

@@ -42,6 +42,15 @@ def test_each_yaml_is_complete_and_loads_into_its_config(node, cls):
         assert spec.range is None or spec.range[0] <= spec.default <= spec.range[1], spec
 
 
+def test_the_camera_mount_is_one_value_in_every_yaml():
+    """The bridge's /tf_static mount, the simulated camera's and the segmenter's are the same camera."""
+    config = BRINGUP / "config"
+    tilts = {load_node_params(config / "sim_bridge.yaml", "sim_bridge")["camera_tilt_rad"],
+             load_node_params(config / "shadow_camera.yaml", "shadow_camera")["tilt_rad"],
+             load_node_params(config / "shadow_segmenter.yaml", "shadow_segmenter")["segmentation.tilt_rad"]}
+    assert len(tilts) == 1, tilts
+
+
 def test_parameter_rules():
     cfg = PlannerNodeConfig()
     by_name = {s.name: s for s in node_params.specs(cfg, ("mpc.",))}

@@ -90,6 +90,24 @@ def state_to_odometry(state: UAVState, types: TypeLookup, frame_id: str = "map",
             covariance=np.zeros(36)))
 
 
+def transform(t: float, parent: str, child: str, translation, rotation: Rotation, types: TypeLookup):
+    """geometry_msgs/TransformStamped: ``child``'s pose in ``parent`` (tf2's convention)."""
+    x, y, z, w = rotation.as_quat()
+    return types("geometry_msgs/msg/TransformStamped")(
+        header=header(t, types, parent), child_frame_id=child, transform=types("geometry_msgs/msg/Transform")(
+            translation=vector3(translation, types),
+            rotation=types("geometry_msgs/msg/Quaternion")(x=float(x), y=float(y), z=float(z), w=float(w))))
+
+
+def state_to_transform(state: UAVState, types: TypeLookup, frame_id: str = "map", child: str = "base_link"):
+    """map → base_link: the state's position and a level attitude at its yaw, as its odometry."""
+    return transform(state.t, frame_id, child, state.position, Rotation.from_euler("z", state.yaw), types)
+
+
+def tf_message(transforms: list, types: TypeLookup):
+    return types("tf2_msgs/msg/TFMessage")(transforms=list(transforms))
+
+
 def odometry_to_state(msg) -> UAVState:
     """Raises ValueError on non-finite values (UAVState validates)."""
     q = msg.pose.pose.orientation

@@ -12,9 +12,10 @@ import array
 import re
 
 import numpy as np
+from scipy.spatial.transform import Rotation
 
-from glintguard_common.pinhole import Pinhole
-from glintguard_common.ros_convert import TypeLookup, header, rclpy_types
+from glintguard_common.pinhole import Pinhole, mount_rotation
+from glintguard_common.ros_convert import TypeLookup, header, rclpy_types, transform
 
 _NAMED = {"mono8": ("u1", 1), "mono16": ("u2", 1), "rgb8": ("u1", 3), "bgr8": ("u1", 3), "rgba8": ("u1", 4),
           "bgra8": ("u1", 4), "rgb16": ("u2", 3), "bgr16": ("u2", 3)}
@@ -86,3 +87,11 @@ def pinhole_to_camera_info(cam: Pinhole, t: float, types: TypeLookup, frame_id: 
         header=header(t, types, frame_id), height=cam.height, width=cam.width, distortion_model="plumb_bob",
         d=array.array("d", d) if types is rclpy_types else np.array(d), k=k.ravel(), r=np.eye(3).ravel(),
         p=p.ravel())
+
+
+def camera_mount_transform(t: float, tilt_rad: float, types: TypeLookup, parent: str = "base_link"):
+    """base_link → camera_optical_frame (REP-103 optical axes: x right, y down the image, z along the
+    view) of the nadir camera pitched ``tilt_rad`` forward (``pinhole.mount_rotation`` at yaw 0: the
+    camera is levelled and turns with the body)."""
+    return transform(t, parent, OPTICAL_FRAME, (0.0, 0.0, 0.0), Rotation.from_matrix(mount_rotation(0.0, tilt_rad)),
+                     types)

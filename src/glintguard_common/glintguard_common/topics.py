@@ -1,7 +1,8 @@
 """The node graph's topics, their types and QoS: one table for the nodes, the bags and the docs.
 
 Names are relative (a namespace per UAV), except /diagnostics, which the
-diagnostic aggregator reads. QoS, chosen on purpose:
+diagnostic aggregator reads, and /tf, /tf_static, which tf2 reads (REP-105: map → base_link →
+camera_optical_frame; one UAV per ROS domain, its frames are not prefixed). QoS, chosen on purpose:
 
 * telemetry (odometry, camera frames): sensor data — best effort, volatile, keep last 5: a
   late sample is worthless, a retransmission only adds latency;
@@ -9,7 +10,8 @@ diagnostic aggregator reads. QoS, chosen on purpose:
   only the newest matters;
 * state that late joiners need (obstacles, altitude command, markers):
   reliable, transient local, keep last 1;
-* reports (path, status, diagnostics): reliable, volatile, keep last 10.
+* reports (path, status, diagnostics): reliable, volatile, keep last 10;
+* /tf as tf2's broadcasters (reliable, volatile, keep last 100), /tf_static latched (transient local).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ SENSOR = QosSpec(reliable=False, transient_local=False, depth=5)
 COMMAND = QosSpec(reliable=True, transient_local=False, depth=1)
 LATCHED = QosSpec(reliable=True, transient_local=True, depth=1)
 REPORT = QosSpec(reliable=True, transient_local=False, depth=10)
+TRANSFORMS = QosSpec(reliable=True, transient_local=False, depth=100)
 
 
 @dataclass(frozen=True)
@@ -50,5 +53,7 @@ DIAGNOSTICS = Topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", REPOR
 OBSERVED_MASK = Topic("shadows/observed_mask", "nav_msgs/msg/OccupancyGrid", SENSOR)  # from a camera detector
 CAMERA_IMAGE = Topic("camera/image_raw", "sensor_msgs/msg/Image", SENSOR)
 CAMERA_INFO = Topic("camera/camera_info", "sensor_msgs/msg/CameraInfo", SENSOR)
+TF = Topic("/tf", "tf2_msgs/msg/TFMessage", TRANSFORMS)  # map → base_link, from the bridge
+TF_STATIC = Topic("/tf_static", "tf2_msgs/msg/TFMessage", LATCHED)  # base_link → camera_optical_frame
 ALL = (ODOM, FIX, OBSTACLES, MARKERS, SHADOWS_GEOJSON, ALTITUDE, SETPOINT, PATH, STATUS, DIAGNOSTICS, OBSERVED_MASK,
-       CAMERA_IMAGE, CAMERA_INFO)
+       CAMERA_IMAGE, CAMERA_INFO, TF, TF_STATIC)

@@ -106,6 +106,9 @@ def fly(scenario: Scenario, cfg: FlyConfig, out: Path, sim: SimConfig | None = N
     env = sim.envelope
     out.mkdir(parents=True, exist_ok=True)
     site = scenario.site
+    if site is None and cfg.when:
+        raise ValueError("--when sets a geographic mission's sun (glintguard mission import); a generated "
+                         "mission's shadows are its scenario's own")
     if site is not None and cfg.when:
         scenario = at_time(scenario, datetime.now(UTC) if cfg.when == "now" else parse_when(cfg.when))
         site = scenario.site

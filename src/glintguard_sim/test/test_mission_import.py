@@ -19,6 +19,8 @@ from glintguard_sim.closed_loop import SimConfig
 from glintguard_sim.fly import FlyConfig, at_time, fly
 from glintguard_sim.mission.build import END_CLEARANCE_M
 from glintguard_sim.scenario import Scenario, generate
+from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore
+from shadow_predictor.site import SunPlace
 
 RIVERS = Path(__file__).parent / "data" / "rivers"
 SITE = Path(__file__).resolve().parents[3] / "examples" / "site"
@@ -92,6 +94,15 @@ def test_the_site_gets_its_sun_and_water_altitude_and_clear_ends(tmp_path):
         assert mission.world.distance_to_shadow(end[:2], 0.0) >= END_CLEARANCE_M
 
 
+def test_ends_clear_of_any_shadow_stay_where_they_were_drawn(tmp_path, capsys):
+    """Without a DSM nothing is shaded: the start and goal stay on the centreline, and no move is reported."""
+    _, mission = _import(tmp_path, SITE / "river.geojson", "--when", MORNING)
+    for end in (mission.start, mission.goal):
+        assert mission.river.project(end[None, :2]).lateral[0] == pytest.approx(0.0, abs=1e-9)
+    said = capsys.readouterr()
+    assert "moved" not in said.err + said.out
+
+
 def _no_crs(tmp_path: Path) -> Path:
     path = tmp_path / "no_crs.tif"
     with warnings.catch_warnings():  # rasterio warns of the missing georeference, as it should
@@ -133,6 +144,12 @@ def test_bad_input_is_one_line_and_writes_nothing(tmp_path, capsys, source, flag
     assert phrase in err and "\n" not in err and (Path(str(source)).name in err or ".tif:" in err)
 
 
+def test_a_time_for_a_generated_mission_is_refused_not_ignored(tmp_path, capsys):
+    code = main(["fly", "--scenario", "dense", "--when", "now", "--connect", "udpout:127.0.0.1:9",
+                 "--out", str(tmp_path / "fly")])
+    assert code == 2 and "geographic mission" in capsys.readouterr().err
+
+
 def test_at_night_the_survey_is_refused_before_any_link(tmp_path):
     _, mission = _import(tmp_path, RIVERS / "xunsi_reach.geojson", "--when", "2025-05-20T20:48+08:00")
     assert "night" in mission.site.refusal()
@@ -171,3 +188,26 @@ def test_mission_windows_on_the_site_marks_a_morning_inside_the_band(tmp_path, c
     noon = rows[np.argmax(rows["sun_elevation_deg"])]
     assert noon["sun_elevation_deg"] > 47.0 and not noon["usable"]  # May at 30.5° N: the sun is too high at noon
     assert (tmp_path / "w" / "windows.png").stat().st_size > 0 and "best" in capsys.readouterr().out.lower()
+
+
+NIGHT, NOON = datetime.fromisoformat("2025-05-20T13:00+00:00"), datetime.fromisoformat("2025-05-20T04:00+00:00")
+
+
+def test_a_generated_mission_is_refused_at_night_at_the_parameters_place(tmp_path):
+    """No site: the sun is the nodes' latitude/longitude (the paper's site, 114.3° E: 21:00 local at 13:00 UTC)."""
+    path = tmp_path / "dense.json"
+    generate("dense", 0).save(path)
+    place = SunPlace.of_mission(str(path), 30.5, 114.3, 20.0)
+    assert "night" in place.refusal(NIGHT) and place.refusal(NOON) == ""
+    assert place.refusal(NIGHT) == SunPlace.of_mission("", 30.5, 114.3, 20.0).refusal(NIGHT)
+    # at 0° E the same instants are 13:00 and 04:00 local: the refusal follows the place
+    assert SunPlace.of_mission(str(path), 30.5, 0.0, 20.0).refusal(NIGHT) == ""
+
+
+def test_the_segmenter_takes_a_geographic_missions_sun_not_its_parameters(tmp_path):
+    _, mission = _import(tmp_path, SITE / "river.geojson", "--when", MORNING)
+    core = SegmenterNodeCore(SegmenterNodeConfig(mission_file=str(tmp_path / "mission.json"), latitude=-45.0,
+                                                 longitude=-170.0))
+    t = mission.site.time.timestamp()
+    assert core.sun(t).elevation_deg == pytest.approx(mission.site.sun().elevation_deg, abs=1e-6)
+    assert core.sun(t).azimuth_deg == pytest.approx(mission.site.sun().azimuth_deg, abs=1e-6)

@@ -5,13 +5,14 @@ import math
 import numpy as np
 import pytest
 from rosbags.typesys import get_types_from_msg
+from scipy.spatial.transform import Rotation
 
 from glintguard_common import ros_convert as rc
 from glintguard_common import ros_image as ri
 from glintguard_common.pinhole import Pinhole
 from glintguard_common.state import AltitudeCommand, Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
-from glintguard_common.topics import ALL, ALTITUDE, OBSTACLES, ODOM, SETPOINT, STATUS
+from glintguard_common.topics import ALL, ALTITUDE, OBSTACLES, ODOM, SETPOINT, STATUS, TF, TF_STATIC
 from glintguard_sim.bags import BagWriter, bag_qos, msg_dir, read_bag, rosbags_types, typestore
 from glintguard_sim.closed_loop import SimConfig, initial_state, make_planner
 from glintguard_sim.record import record, replay, setpoints
@@ -53,6 +54,25 @@ def test_odometry_round_trip_with_the_twist_in_base_link():
     msg.pose.pose.position.x = float("nan")
     with pytest.raises(ValueError):
         rc.odometry_to_state(msg)
+
+
+def test_the_body_transform_is_the_odometry_pose():
+    state = UAVState(12.25, [1.0, 2.0, 80.0], [4.0, 5.0, 0.5], 0.7)
+    tf = cdr(rc.tf_message([rc.state_to_transform(state, T)], T), TF.msgtype).transforms[0]
+    assert (tf.header.frame_id, tf.child_frame_id) == ("map", "base_link")
+    np.testing.assert_allclose(rc.xyz(tf.transform.translation), state.position)
+    assert rc.quaternion_yaw(tf.transform.rotation) == pytest.approx(0.7)
+
+
+@pytest.mark.parametrize("tilt", [0.0, 0.5])
+def test_the_camera_mount_points_its_optical_axes_as_rep_103_says(tilt):
+    """Optical frame: z along the view (down, pitched ``tilt`` forward), x to the body's right (−y)."""
+    tf = cdr(rc.tf_message([ri.camera_mount_transform(3.0, tilt, T)], T), TF_STATIC.msgtype).transforms[0]
+    assert (tf.header.frame_id, tf.child_frame_id) == ("base_link", "camera_optical_frame")
+    q = tf.transform.rotation
+    r = Rotation.from_quat([q.x, q.y, q.z, q.w])
+    np.testing.assert_allclose(r.apply([0, 0, 1]), [math.sin(tilt), 0.0, -math.cos(tilt)], atol=1e-12)
+    np.testing.assert_allclose(r.apply([1, 0, 0]), [0.0, -1.0, 0.0], atol=1e-12)
 
 
 def test_setpoint_altitude_status_path_round_trips():

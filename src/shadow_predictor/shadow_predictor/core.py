@@ -6,7 +6,7 @@ at every cell, ``memory``; or a whole-river mask given to ``step``) are united a
 the mask becomes super-ellipsoids (PCA), which update the EKF tracks; the confirmed tracks are the
 output, inflated for the planner's horizon, each with its kind (the source with most cells inside
 it: terrain, cloud or observed shadow) and covariance. At night everything is shadow: the output
-says ``night`` and has no obstacles (there is nothing to observe).
+says ``night`` and has no obstacles (there is nothing to observe; the survey is refused then, ``site.SunPlace``).
 """
 
 from __future__ import annotations

@@ -6,8 +6,9 @@ shadows/observed_mask (an OccupancyGrid on the water grid) goes into the observa
 stamp (shadow_predictor.memory), so a shadow outside the latest footprint is kept → tracked
 obstacles on shadows/obstacles and RViz markers on shadows/markers (both transient local). A
 geographic mission (one with a site) gives the place (latitude/longitude are then unused) and its
-DSM, and the obstacles go out as GeoJSON in WGS 84 on shadows/geojson too; at night or with the sun
-below the site's minimum it says why the survey is refused, once a minute, as an error. Parameters:
+DSM, and the obstacles go out as GeoJSON in WGS 84 on shadows/geojson too. At night or with the sun
+below the minimum (at the site, or at latitude/longitude for a generated mission) it says why the
+survey is refused, once a minute, as an error (the launch refuses to start then). Parameters:
 shadow_predictor.core.PredictorNodeConfig.
 
 shadow_segmenter_node: each frame on camera/image_raw (sensor_msgs/Image), with the newest
@@ -34,8 +35,7 @@ from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
 from shadow_predictor.geojson import obstacles_geojson
 from shadow_predictor.raster import Raster
 from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore
-from shadow_predictor.site import Site
-from shadow_predictor.sun import sun_position
+from shadow_predictor.site import Site, SunPlace
 
 
 class ShadowPredictorNode(Node):
@@ -44,7 +44,9 @@ class ShadowPredictorNode(Node):
         self.config = node_params.declare(self, PredictorNodeConfig(), ParameterDescriptor, FloatingPointRange,
                                           IntegerRange, rclpy.Parameter.Type)
         self.core = build_predictor_core(self.config)
-        self.site = Site.from_mission(self.config.mission_file) if self.config.mission_file else None
+        c = self.config
+        self.site = Site.from_mission(c.mission_file) if c.mission_file else None
+        self.place = SunPlace.of_mission(c.mission_file, c.latitude, c.longitude, c.site_altitude_m)
         published = (topics.OBSTACLES, topics.MARKERS) + ((topics.SHADOWS_GEOJSON,) if self.site else ())
         self.pubs = {t.name: self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
                                                    node_params.qos_profile(t.qos, qos)) for t in published}
@@ -69,9 +71,7 @@ class ShadowPredictorNode(Node):
         c = self.config
         try:
             when = datetime.fromtimestamp(t + c.time_offset_s, tz=UTC)
-            sun = self.site.sun(when=when) if self.site else sun_position(when, c.latitude, c.longitude,
-                                                                          c.site_altitude_m)
-            out = self.core.step(t, sun)
+            out = self.core.step(t, self.place.sun(when))
         except ValueError as err:
             self.get_logger().error(f"prediction skipped: {err}", throttle_duration_sec=5.0)
             return
@@ -87,12 +87,9 @@ class ShadowPredictorNode(Node):
         if self.site:
             self.pubs[topics.SHADOWS_GEOJSON.name].publish(rc.string(obstacles_geojson(obstacles, self.site.frame,
                                                                                        kinds), rc.rclpy_types))
-            refusal = self.site.refusal(when)
-            if refusal:
-                self.get_logger().error(f"the survey is refused: {refusal}", throttle_duration_sec=60.0)
-        if out.night:
-            self.get_logger().warning("night: the whole river is in shadow, nothing to observe",
-                                      throttle_duration_sec=30.0)
+        refusal = self.place.refusal(when)
+        if refusal:
+            self.get_logger().error(f"the survey is refused: {refusal}", throttle_duration_sec=60.0)
 
 
 class ShadowSegmenterNode(Node):

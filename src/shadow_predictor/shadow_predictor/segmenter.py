@@ -21,7 +21,8 @@ from glintguard_common.pose_history import PoseHistory
 from glintguard_common.river import River
 from shadow_predictor.core import water_grid
 from shadow_predictor.segmentation import ImageShadowCore, Segmentation, SegmentationConfig
-from shadow_predictor.sun import SunPosition, sun_position
+from shadow_predictor.site import SunPlace
+from shadow_predictor.sun import SunPosition
 
 
 @dataclass(frozen=True)
@@ -30,7 +31,7 @@ class SegmenterNodeConfig:
 
     mission_file: str = ""  # mission JSON with the river (the water grid, as the predictor's)
     grid_cell_m: float = 2.0  # must be the shadow predictor's
-    latitude: float = 30.5  # of the survey site [deg]
+    latitude: float = 30.5  # the place of a mission without a site (a geographic mission's is its own) [deg]
     longitude: float = 114.3
     site_altitude_m: float = 20.0
     time_offset_s: float = 0.0  # added to the frame stamps to get the sun's UTC instant
@@ -52,6 +53,8 @@ class SegmenterNodeCore:
                                     config.segmentation)
         self.pinhole: Pinhole | None = None
         self.poses = PoseHistory()
+        self.place = SunPlace.of_mission(config.mission_file, config.latitude, config.longitude,
+                                         config.site_altitude_m)
         self._sun: tuple[float, SunPosition] | None = None
 
     def on_camera_info(self, pinhole: Pinhole) -> None:
@@ -64,7 +67,7 @@ class SegmenterNodeCore:
         c = self.config
         if self._sun is None or abs(t - self._sun[0]) > c.sun_refresh_s:
             when = datetime.fromtimestamp(t + c.time_offset_s, tz=UTC)
-            self._sun = (t, sun_position(when, c.latitude, c.longitude, c.site_altitude_m))
+            self._sun = (t, self.place.sun(when))
         return self._sun[1]
 
     def on_image(self, t: float, image: np.ndarray) -> Segmentation:

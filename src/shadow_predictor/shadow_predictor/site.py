@@ -4,7 +4,8 @@ The ``map`` frame of a geographic mission is the ENU tangent plane at ``origin``
 (``glintguard_common.geodesy.LocalFrame``); ``origin.alt_amsl`` is the water surface's altitude
 above mean sea level, so map z is the height above the water, as in every other mission. The sun
 comes from here: ``sun()`` at the origin and the survey time (pvlib), one source for the CLI and
-the nodes.
+the nodes. A generated mission (``glintguard scenario``) has no site: its ``SunPlace`` is the nodes'
+``latitude``/``longitude`` parameters (the paper's site), and the same refusal applies to it.
 """
 
 from __future__ import annotations
@@ -35,6 +36,35 @@ def parse_when(text: str) -> datetime:
 
 
 @dataclass(frozen=True)
+class SunPlace:
+    """Where the sun is taken, and whether the survey can be flown there at a given time."""
+
+    origin: GeoPoint
+    min_sun_elevation_deg: float = MIN_SUN_ELEVATION_DEG
+
+    def sun(self, when: datetime) -> SunPosition:
+        return sun_position(when, self.origin.lat, self.origin.lon, self.origin.alt_amsl)
+
+    def refusal(self, when: datetime) -> str:
+        """Why the survey cannot be flown at ``when`` ("" if it can): night, or a sun too low. Nothing
+        observed is not nothing to avoid: at night every shadow is invisible, not gone."""
+        sun = self.sun(when)
+        t = when.isoformat()
+        if sun.below_horizon:
+            return f"night at the site at {t} (sun {sun.elevation_deg:.1f}° elevation): nothing can be observed"
+        if sun.elevation_deg < self.min_sun_elevation_deg:
+            return (f"sun {sun.elevation_deg:.1f}° above the horizon at {t}, below the survey's minimum "
+                    f"{self.min_sun_elevation_deg:g}°: the banks shade the water (see glintguard mission windows)")
+        return ""
+
+    @classmethod
+    def of_mission(cls, mission_file: str, latitude: float, longitude: float, altitude_m: float) -> SunPlace:
+        """The mission's site, or for a mission without one (or none given) the parameters' place."""
+        site = Site.from_mission(mission_file) if mission_file else None
+        return site.place if site is not None else cls(GeoPoint(latitude, longitude, altitude_m))
+
+
+@dataclass(frozen=True)
 class Site:
     origin: GeoPoint
     when: str  # ISO 8601 with its zone: the survey's planned start
@@ -53,21 +83,17 @@ class Site:
     def time(self) -> datetime:
         return parse_when(self.when)
 
+    @property
+    def place(self) -> SunPlace:
+        return SunPlace(self.origin, self.min_sun_elevation_deg)
+
     def sun(self, after_s: float = 0.0, when: datetime | None = None) -> SunPosition:
         """The sun at the site, ``after_s`` seconds after ``when`` (default: the mission's time)."""
-        t = (when or self.time) + timedelta(seconds=after_s)
-        return sun_position(t, self.origin.lat, self.origin.lon, self.origin.alt_amsl)
+        return self.place.sun((when or self.time) + timedelta(seconds=after_s))
 
     def refusal(self, when: datetime | None = None) -> str:
-        """Why the survey cannot be flown at ``when`` ("" if it can): night, or a sun too low."""
-        sun = self.sun(when=when)
-        t = (when or self.time).isoformat()
-        if sun.below_horizon:
-            return f"night at the site at {t} (sun {sun.elevation_deg:.1f}° elevation): nothing can be observed"
-        if sun.elevation_deg < self.min_sun_elevation_deg:
-            return (f"sun {sun.elevation_deg:.1f}° above the horizon at {t}, below the survey's minimum "
-                    f"{self.min_sun_elevation_deg:g}°: the banks shade the water (see glintguard mission windows)")
-        return ""
+        """Why the survey cannot be flown at ``when`` (default: the mission's time); "" if it can."""
+        return self.place.refusal(when or self.time)
 
     def to_dict(self) -> dict:
         return {"origin": {"lat": self.origin.lat, "lon": self.origin.lon, "alt_m": self.origin.alt_amsl,

@@ -1,8 +1,10 @@
 """ROS 2 glue of the MAVLink bridge (the only rclpy import of sim_bridge).
 
 Subscribes planner/setpoint; publishes uav/odom (sensor-data QoS) for every new
-vehicle position, uav/fix (sensor_msgs/NavSatFix: the autopilot's GLOBAL_POSITION_INT, altitude
-above the WGS 84 ellipsoid from GPS_RAW_INT's undulation, NaN when it sends none) and
+vehicle position and the same pose as map → base_link on /tf, the camera's mount base_link →
+camera_optical_frame once on /tf_static (camera_tilt_rad), uav/fix (sensor_msgs/NavSatFix: the
+autopilot's GLOBAL_POSITION_INT, altitude above the WGS 84 ellipsoid from GPS_RAW_INT's
+undulation, NaN when it sends none) and
 /diagnostics (phase, link, mode, armed, setpoint age) at 1 Hz
 and at once on every phase change (the first "commanding" one starts the mission clock
 of the simulated camera). Positions are in the map frame: map = local + the core's map_offset
@@ -26,6 +28,7 @@ from rclpy.node import Node
 
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
+from glintguard_common import ros_image as ri
 from glintguard_common.state import UAVState
 from sim_bridge.runtime import BridgeNodeConfig, BridgeRuntime
 
@@ -41,6 +44,12 @@ class BridgeNode(Node):
                                           node_params.qos_profile(topics.ODOM.qos, qos))
         self.fix = self.create_publisher(rc.rclpy_types(topics.FIX.msgtype), topics.FIX.name,
                                          node_params.qos_profile(topics.FIX.qos, qos))
+        self.tf, tf_static = (self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
+                                                    node_params.qos_profile(t.qos, qos))
+                              for t in (topics.TF, topics.TF_STATIC))
+        mount = ri.camera_mount_transform(self.get_clock().now().nanoseconds * 1e-9, self.config.camera_tilt_rad,
+                                          rc.rclpy_types)
+        tf_static.publish(rc.tf_message([mount], rc.rclpy_types))
         self.last_fix_time = -math.inf  # the telemetry's before its first real fix: nothing is published
         self.diag = self.create_publisher(rc.rclpy_types(topics.DIAGNOSTICS.msgtype), topics.DIAGNOSTICS.name,
                                           node_params.qos_profile(topics.DIAGNOSTICS.qos, qos))
@@ -70,6 +79,7 @@ class BridgeNode(Node):
             self.last_position_time = tel.position_time
             state = UAVState(now, tel.position + core.map_offset, tel.velocity, tel.yaw)
             self.odom.publish(rc.state_to_odometry(state, rc.rclpy_types))
+            self.tf.publish(rc.tf_message([rc.state_to_transform(state, rc.rclpy_types)], rc.rclpy_types))
         if tel is not None and tel.global_time != self.last_fix_time:
             self.last_fix_time = tel.global_time
             self.fix.publish(rc.navsatfix(tel.latitude, tel.longitude, tel.altitude_ellipsoid, tel.gps_fix_type, now,

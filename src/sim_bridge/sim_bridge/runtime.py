@@ -34,6 +34,7 @@ class BridgeNodeConfig:
     map_origin: tuple[float, float] = (0.0, 0.0)  # map position of the vehicle's home (map = local + origin)
     mission_file: str = ""  # a geographic mission (with a ``site``) is placed by the autopilot's GPS origin instead
     max_mission_distance_m: float = 1000.0  # ... and refused when the vehicle is farther than this from its start
+    camera_tilt_rad: float = 0.0  # the camera's mount on /tf_static, pitched forward from nadir (the segmenter's)
     bridge: BridgeConfig = field(default_factory=BridgeConfig)
 
     def __post_init__(self) -> None:
@@ -41,6 +42,8 @@ class BridgeNodeConfig:
             raise ValueError("system_id and component_id must be in 1..255")
         if self.loop_hz < self.bridge.stream_hz:
             raise ValueError("loop_hz must be at least the bridge's stream_hz")
+        if not 0.0 <= self.camera_tilt_rad < math.pi / 2:
+            raise ValueError(f"camera_tilt_rad must lie in [0, π/2), got {self.camera_tilt_rad}")
         if len(self.map_origin) != 2 or not all(math.isfinite(v) for v in self.map_origin):
             raise ValueError(f"map_origin must be two finite numbers (x, y), got {self.map_origin}")
 

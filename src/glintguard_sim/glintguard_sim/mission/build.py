@@ -173,7 +173,8 @@ def _clear(world: PhysicalWorld, river: River, s: float, step: float, name: str,
         p, half = river.point_at(here), float(river.half_width_at(here))
         a, b = river.point_at(min(here + 1.0, river.length)), river.point_at(max(here - 1.0, 0.0))
         normal = np.array([b[1] - a[1], a[0] - b[0]]) / np.linalg.norm(a - b)
-        for off in sorted(np.arange(-0.7 * half, 0.7 * half + 1e-9, 2.0), key=abs):
+        reach = 2.0 * np.arange(int(0.35 * half) + 1)  # 0, ±2 m, ... within 70 % of the half-width
+        for off in sorted(np.concatenate((reach, -reach[1:])), key=abs):
             q = p + off * normal
             if world.on_water(q[None])[0] and world.distance_to_shadow(q, 0.0) >= END_CLEARANCE_M:
                 if k or abs(off) > 1e-9:
