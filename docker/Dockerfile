@@ -13,8 +13,10 @@ RUN apt-get update && apt-get install -y --no-install-recommends \
         ros-jazzy-rviz2 ros-jazzy-launch-testing ros-jazzy-launch-testing-ros ros-jazzy-launch-pytest \
     && rm -rf /var/lib/apt/lists/*
 
-# what they do not: pip, pinned no tighter than the packages themselves ask
-RUN pip3 install --no-cache-dir "pymavlink>=2.4.40" "filterpy>=1.4" "pvlib>=0.10" "rosbags>=0.10" "pytest-benchmark>=4.0"
+# what they do not: pip, from the one list of the packages' dependencies (requirements.txt), and the
+# test tools the packages' own tests use
+COPY requirements.txt /tmp/requirements.txt
+RUN pip3 install --no-cache-dir -r /tmp/requirements.txt "pytest-benchmark>=4.0" "fastkml>=1.0" "lxml>=4.9"
 
 WORKDIR /ws
 # the `glintguard` CLI (installed where `ros2 run` looks) and the .msg files rosbags needs, for the tests too

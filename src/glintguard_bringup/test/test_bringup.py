@@ -88,6 +88,24 @@ def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
         assert f'"{arg}"' in launch
 
 
+def _requirements(text: str) -> dict[str, str]:
+    """name (lower case) → the whole requirement, of each requirement line."""
+    lines = [line.split("#")[0].strip() for line in text.splitlines()]
+    return {re.split(r"[<>=!~ \[]", line)[0].lower(): line.replace(" ", "") for line in lines if line}
+
+
+def test_every_setup_py_dependency_is_in_the_images_requirements():
+    """The container images install requirements.txt, not setup.py: it must hold every dependency, as asked."""
+    listed = _requirements((SRC.parent / "requirements.txt").read_text())
+    for setup in sorted(SRC.glob("*/setup.py")):
+        calls = [n for n in ast.walk(ast.parse(setup.read_text())) if isinstance(n, ast.keyword)]
+        needs = next(ast.literal_eval(k.value) for k in calls if k.arg == "install_requires")
+        for name, requirement in _requirements("\n".join(needs)).items():
+            if name not in PACKAGES | {"glintguard_common", "setuptools"}:
+                assert listed.get(name) == requirement, f"{setup.parent.name}: {requirement} not in requirements.txt"
+    assert "-r /tmp/requirements.txt" in (SRC.parent / "docker" / "Dockerfile").read_text()
+
+
 def test_versions_agree_between_setup_py_and_package_xml():
     for pkg in [p.name for p in SRC.iterdir() if (p / "package.xml").exists()]:
         xml = re.search(r"<version>(.*)</version>", (SRC / pkg / "package.xml").read_text()).group(1)
