@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import yaml
 
 from dfaa_altitude.core import DfaaNodeConfig
 from glintguard_common import node_params
@@ -104,6 +105,20 @@ def test_every_setup_py_dependency_is_in_the_images_requirements():
             if name not in PACKAGES | {"glintguard_common", "setuptools"}:
                 assert listed.get(name) == requirement, f"{setup.parent.name}: {requirement} not in requirements.txt"
     assert "-r /tmp/requirements.txt" in (SRC.parent / "docker" / "Dockerfile").read_text()
+
+
+def test_the_compose_suite_launches_with_declared_arguments_and_the_camera_on():
+    """No docker compose here to validate it: its suite's launch takes only arguments the launch file
+    declares, flies with the simulated camera (not blind), and every service runs the image it builds."""
+    compose = yaml.safe_load((SRC.parent / "docker" / "compose.yaml").read_text())
+    declared = set(re.findall(r'DeclareLaunchArgument\("(\w+)"',
+                              (BRINGUP / "launch" / "glintguard.launch.py").read_text()))
+    command = compose["services"]["suite"]["command"]
+    given = set(re.findall(r"(\w+):=", command))
+    assert given <= declared and {"mission_file", "sim_camera", "sun_utc"} <= given, given - declared
+    assert "sim_camera:=${SIM_CAMERA:-true}" in command
+    images = {svc.get("image") for svc in compose["services"].values()}
+    assert images == {compose["services"]["vehicle"]["image"]} == {"glintguard:jazzy"}
 
 
 def test_versions_agree_between_setup_py_and_package_xml():
