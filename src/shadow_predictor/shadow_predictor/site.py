@@ -49,7 +49,7 @@ class SunPlace:
         """Why the survey cannot be flown at ``when`` ("" if it can): night, or a sun too low. Nothing
         observed is not nothing to avoid: at night every shadow is invisible, not gone."""
         sun = self.sun(when)
-        t = when.isoformat()
+        t = when.isoformat(timespec="seconds")
         if sun.below_horizon:
             return f"night at the site at {t} (sun {sun.elevation_deg:.1f}° elevation): nothing can be observed"
         if sun.elevation_deg < self.min_sun_elevation_deg:
