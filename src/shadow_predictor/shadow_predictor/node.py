@@ -30,6 +30,7 @@ from rclpy.node import Node
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 from glintguard_common import ros_image as ri
+from glintguard_common.geodesy import GeoPoint
 from glintguard_common.superellipsoid import ObstacleArrays
 from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
 from shadow_predictor.geojson import obstacles_geojson
@@ -46,7 +47,7 @@ class ShadowPredictorNode(Node):
         self.core = build_predictor_core(self.config)
         c = self.config
         self.site = Site.from_mission(c.mission_file) if c.mission_file else None
-        self.place = SunPlace.of_mission(c.mission_file, c.latitude, c.longitude, c.site_altitude_m)
+        self.place = self.site.place if self.site else SunPlace(GeoPoint(c.latitude, c.longitude, c.site_altitude_m))
         published = (topics.OBSTACLES, topics.MARKERS) + ((topics.SHADOWS_GEOJSON,) if self.site else ())
         self.pubs = {t.name: self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
                                                    node_params.qos_profile(t.qos, qos)) for t in published}
