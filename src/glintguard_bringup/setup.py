@@ -16,6 +16,8 @@ setup(
         ("share/" + package_name + "/rviz", glob("rviz/*.rviz")),
     ],
     install_requires=["setuptools"],
+    entry_points={"console_scripts": ["glintguard_suite = glintguard_bringup.suite:main",
+                                      "glintguard_footprint = glintguard_bringup.footprint:main"]},
     zip_safe=True,
     maintainer="glintguard developers",
     maintainer_email="dev@glintguard.invalid",

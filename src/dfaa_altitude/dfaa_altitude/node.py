@@ -64,6 +64,11 @@ class DfaaNode(Node):
         return SetParametersResult(successful=True)
 
 
+def create() -> DfaaNode:
+    """The node, numba's compile (or cache load) done before it exists: never in a tick."""
+    warm_up()
+    return DfaaNode()
+
+
 def main(args=None) -> None:
-    warm_up()  # numba's compile (or cache load) before the node exists: never in a tick
-    node_params.run(DfaaNode, rclpy, args)
+    node_params.run(create, rclpy, args)

@@ -29,6 +29,7 @@ from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction
 from launch_ros.actions import Node, PushRosNamespace
 
 from glintguard_common.deployment import node_overrides
+from glintguard_bringup.params_file import one_process_params
 from glintguard_common.params import load_node_params
 from shadow_predictor.core import PredictorNodeConfig
 from shadow_predictor.site import SunPlace
@@ -37,7 +38,7 @@ NODES = (("shadow_predictor", "shadow_predictor_node"), ("dfaa_altitude", "dfaa_
          ("ifds_planner", "ifds_planner_node"), ("sim_bridge", "sim_bridge_node"))
 CAMERA = ("glintguard_sim", "shadow_camera_node", "shadow_camera")
 SEGMENTER = ("shadow_predictor", "shadow_segmenter_node", "shadow_segmenter")
-FLAGS = ("allow_arming", "use_sim_time", "rviz", "sim_camera")
+FLAGS = ("allow_arming", "use_sim_time", "rviz", "sim_camera", "one_process")
 
 
 def _time_offset(sun_utc: str) -> float:
@@ -83,9 +84,17 @@ def _suite(context) -> list:
                     parameters=[os.path.join(arg["config_dir"], f"{name}.yaml"), common,
                                 {} if name == "sim_bridge" else mission, per_node.get(name, {})])
 
-    nodes = [node(pkg, exe, pkg) for pkg, exe in NODES]
+    suite = [(pkg, exe, pkg) for pkg, exe in NODES] + ([SEGMENTER] if flag["sim_camera"] and images else [])
+    if flag["one_process"]:  # the camera stays a process of its own: on a UAV it is the camera's driver
+        names = [name for _, _, name in suite]
+        params = {name: [os.path.join(arg["config_dir"], f"{name}.yaml"), common,
+                         {} if name == "sim_bridge" else mission, per_node.get(name, {})] for name in names}
+        nodes = [Node(package="glintguard_bringup", executable="glintguard_suite", output="screen", emulate_tty=True,
+                      arguments=names, ros_arguments=["--params-file", one_process_params(params, arg["namespace"])])]
+    else:
+        nodes = [node(*n) for n in suite]
     if flag["sim_camera"]:
-        nodes += [node(*CAMERA), node(*SEGMENTER)] if images else [node(*CAMERA)]
+        nodes.append(node(*CAMERA))
     if flag["rviz"]:
         nodes.append(Node(package="rviz2", executable="rviz2", parameters=[common],
                           arguments=["-d", os.path.join(share, "rviz", "glintguard.rviz")]))
@@ -116,5 +125,8 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument("sun_utc", default_value="",
                               description="ISO 8601 UTC instant whose sun the predictor uses (default: the clock's)"),
         DeclareLaunchArgument("rviz", **boolean),
+        DeclareLaunchArgument("one_process", **boolean,
+                              description="the suite's nodes in one process and one executor (a companion "
+                                          "computer's footprint); the simulated camera stays apart"),
         OpaqueFunction(function=_suite),
     ])

@@ -73,6 +73,9 @@ def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
         for f in (SRC / pkg / pkg).glob("*.py"):
             imports_rclpy = re.search(r"^\s*(import rclpy|from rclpy)", f.read_text(), re.M)
             assert bool(imports_rclpy) == (f.name == "node.py"), f
+    # and the one-process runner of the suite
+    for f in (BRINGUP / "glintguard_bringup").glob("*.py"):
+        assert bool(re.search(r"^\s*(import rclpy|from rclpy)", f.read_text(), re.M)) == (f.name == "suite.py"), f
     for pkg, exe, entry in EXECUTABLES:
         assert f'"{exe} = {pkg}.node:{entry}"' in (SRC / pkg / "setup.py").read_text()
     launch = (BRINGUP / "launch" / "glintguard.launch.py").read_text()
@@ -87,6 +90,49 @@ def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
     for arg in ("autopilot", "connection_url", "namespace", "use_sim_time", "config_dir", "mission_file",
                 "sim_camera", "camera_output", "vehicle", "sun_utc"):
         assert f'"{arg}"' in launch
+
+
+def test_the_one_process_suite_makes_every_node_of_the_launch():
+    """glintguard_suite's table names each node the launch runs, by a create() or node class that its
+    node.py defines (read from the sources: importing them needs rclpy)."""
+    suite = ast.parse((BRINGUP / "glintguard_bringup" / "suite.py").read_text())
+    NODES = ast.literal_eval(next(n.value for n in ast.walk(suite)
+                                  if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES"))
+    assert set(NODES) == set(CONFIGS)
+    for name, (module, attr) in NODES.items():
+        source = (SRC / module.split(".")[0] / (module.replace(".", "/") + ".py")).read_text()
+        assert re.search(rf"^(def|class) {attr}\b", source, re.M), (name, module, attr)
+    assert '"glintguard_suite = glintguard_bringup.suite:main"' in (BRINGUP / "setup.py").read_text()
+
+
+def test_the_one_process_parameter_file_gives_each_node_what_the_launch_gives_it(tmp_path):
+    """Each node's section, keyed by its full name, holds its YAML's values with the launch's overrides on
+    top (later wins), nested as rcl reads them; rcl's own parser loading it is tested under ROS."""
+    from glintguard_bringup.params_file import one_process_params, suite_sections
+
+    cfg = BRINGUP / "config"
+    sources = {n: [str(cfg / f"{n}.yaml"), {"use_sim_time": True}, {"mission_file": "/m.json"}]
+               for n in ("ifds_planner", "sim_bridge")}
+    sources["ifds_planner"].append({"mpc.horizon": 7, "envelope.max_speed": 14.5})
+    sections = suite_sections(sources, "uav1")
+    assert set(sections) == {"/uav1/ifds_planner", "/uav1/sim_bridge"}
+    planner = sections["/uav1/ifds_planner"]["ros__parameters"]
+    assert planner["mpc"]["horizon"] == 7 and planner["envelope"]["max_speed"] == 14.5
+    assert planner["use_sim_time"] is True and planner["mission_file"] == "/m.json"
+    yaml_planner = load_node_params(cfg / "ifds_planner.yaml", "ifds_planner")
+    flat = to_params(from_params(PlannerNodeConfig, {k: v for k, v in _flatten(planner).items()
+                                                      if k != "use_sim_time"}))
+    assert flat["survey_altitude"] == yaml_planner["survey_altitude"]
+    assert set(suite_sections({"dfaa_altitude": []}, "/")) == {"/dfaa_altitude"}
+    written = yaml.safe_load(Path(one_process_params(sources, "/uav1/")).read_text())
+    assert written == sections
+
+
+def _flatten(tree: dict, prefix: str = "") -> dict:
+    out = {}
+    for k, v in tree.items():
+        out.update(_flatten(v, f"{prefix}{k}.") if isinstance(v, dict) else {f"{prefix}{k}": v})
+    return out
 
 
 def _requirements(text: str) -> dict[str, str]:

@@ -12,7 +12,8 @@ holds the logic, tested here:
 * ``update``: validates a run-time change by rebuilding the config — refused
   if read-only or invalid, with the reason;
 * ``qos_profile``: a glintguard_common.topics QoS as an rclpy QoSProfile;
-* ``run``: every node's main (Jazzy's init / spin / shutdown), a Ctrl-C at any instant a clean exit.
+* ``run``: every node's main (Jazzy's init / spin / shutdown), a Ctrl-C at any instant a clean exit;
+  several nodes in one process (the suite's ``one_process:=true``) share one executor.
 """
 
 from __future__ import annotations
@@ -110,15 +111,20 @@ class SigintFlag:
         return flag
 
 
-def run(make_node, rclpy, args=None) -> None:
-    """Init, spin ``make_node()`` until Ctrl-C (SIGINT) or an external shutdown, then destroy it and
+def run(make_nodes, rclpy, args=None) -> None:
+    """Init, spin the nodes ``make_nodes`` makes (one factory, or several: the suite in one process,
+    one single-threaded executor) until Ctrl-C (SIGINT) or an external shutdown, then destroy them and
     shut down: exit code 0, no traceback. ``rclpy``: the rclpy module."""
+    factories = make_nodes if isinstance(make_nodes, (list, tuple)) else [make_nodes]
     sigint = SigintFlag.install()
     rclpy.init(args=args)
-    node = None
+    nodes = []
+    executor = rclpy.executors.SingleThreadedExecutor()
     try:
-        node = make_node()  # a Ctrl-C during a long construction (the kernels' warm-up) is caught too
-        rclpy.spin(node)
+        for make in factories:  # a Ctrl-C during a long construction (the kernels' warm-up) is caught too
+            nodes.append(make())
+            executor.add_node(nodes[-1])
+        executor.spin()
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass
     except Exception:
@@ -126,6 +132,7 @@ def run(make_node, rclpy, args=None) -> None:
         if not (sigint.received or not rclpy.ok()):
             raise
     finally:
-        if node is not None:
+        executor.shutdown(timeout_sec=0)
+        for node in nodes:
             node.destroy_node()
         rclpy.try_shutdown()

@@ -78,6 +78,10 @@ class PlannerNode(Node):
         return SetParametersResult(successful=True)
 
 
+def create() -> PlannerNode:
+    """The node, numba's compile (or cache load) done before it exists: never in a cycle."""
+    return PlannerNode(warm_up())
+
+
 def main(args=None) -> None:
-    warm_up_s = warm_up()  # numba's compile (or cache load) before the node exists: never in a cycle
-    node_params.run(lambda: PlannerNode(warm_up_s), rclpy, args)
+    node_params.run(create, rclpy, args)

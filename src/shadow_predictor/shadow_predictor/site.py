@@ -11,9 +11,10 @@ the nodes. A generated mission (``glintguard scenario``) has no site: its ``SunP
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
-from datetime import datetime, timedelta
-from functools import cached_property
+from datetime import UTC, datetime, timedelta
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 from glintguard_common.geodesy import GeoPoint, LocalFrame
@@ -35,6 +36,11 @@ def parse_when(text: str) -> datetime:
     return when
 
 
+@lru_cache(maxsize=16)
+def _sun_at(second: int, lat: float, lon: float, alt_amsl: float) -> SunPosition:
+    return sun_position(datetime.fromtimestamp(second, UTC), lat, lon, alt_amsl)
+
+
 @dataclass(frozen=True)
 class SunPlace:
     """Where the sun is taken, and whether the survey can be flown there at a given time."""
@@ -43,7 +49,11 @@ class SunPlace:
     min_sun_elevation_deg: float = MIN_SUN_ELEVATION_DEG
 
     def sun(self, when: datetime) -> SunPosition:
-        return sun_position(when, self.origin.lat, self.origin.lon, self.origin.alt_amsl)
+        """The sun at ``when``'s whole second (it moves 0.004° a second), computed once per second: the
+        nodes ask at 10 Hz, and one pvlib evaluation costs a millisecond and a half."""
+        if when.tzinfo is None:
+            raise ValueError("the time must be time-zone aware (a naive time is ambiguous)")
+        return _sun_at(math.floor(when.timestamp()), self.origin.lat, self.origin.lon, self.origin.alt_amsl)
 
     def refusal(self, when: datetime) -> str:
         """Why the survey cannot be flown at ``when`` ("" if it can): night, or a sun too low. Nothing
