@@ -24,12 +24,12 @@ import os
 from datetime import UTC, datetime, timedelta
 
 from ament_index_python.packages import get_package_share_directory
+from glintguard_bringup.params_file import one_process_params
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction
 from launch_ros.actions import Node, PushRosNamespace
 
 from glintguard_common.deployment import node_overrides
-from glintguard_bringup.params_file import one_process_params
 from glintguard_common.params import load_node_params
 from shadow_predictor.core import PredictorNodeConfig
 from shadow_predictor.site import SunPlace
