@@ -21,6 +21,7 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-pandas</exec_depend>
   <exec_depend>python3-skimage</exec_depend>
+  <exec_depend>python3-shapely</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
 

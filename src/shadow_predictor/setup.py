@@ -11,7 +11,7 @@ setup(
         ("share/" + package_name, ["package.xml"]),
     ],
     install_requires=["numpy>=1.26", "scipy>=1.11", "matplotlib>=3.6", "pvlib>=0.10", "filterpy>=1.4",
-                      "scikit-image>=0.22", "glintguard_common"],
+                      "scikit-image>=0.22", "shapely>=2.0", "glintguard_common"],
     zip_safe=True,
     maintainer="glintguard developers",
     maintainer_email="dev@glintguard.invalid",

@@ -10,7 +10,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
     ],
-    install_requires=["numpy>=1.26", "scipy>=1.11", "pymavlink>=2.4.40",
+    install_requires=["numpy>=1.26", "scipy>=1.11", "pymavlink>=2.4.40", "shapely>=2.0",
                       "glintguard_common"],
     zip_safe=True,
     maintainer="glintguard developers",

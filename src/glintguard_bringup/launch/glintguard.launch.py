@@ -21,6 +21,8 @@ calibrated model. One file for every variant.
 """
 
 import os
+import subprocess
+import sys
 from datetime import UTC, datetime, timedelta
 
 from ament_index_python.packages import get_package_share_directory
@@ -30,9 +32,6 @@ from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction
 from launch_ros.actions import Node, PushRosNamespace
 
 from glintguard_common.deployment import node_overrides
-from glintguard_common.params import load_node_params
-from shadow_predictor.core import PredictorNodeConfig
-from shadow_predictor.site import SunPlace
 
 NODES = (("shadow_predictor", "shadow_predictor_node"), ("dfaa_altitude", "dfaa_altitude_node"),
          ("ifds_planner", "ifds_planner_node"), ("sim_bridge", "sim_bridge_node"))
@@ -52,12 +51,16 @@ def _time_offset(sun_utc: str) -> float:
 
 def _refusal(mission_file: str, sun_utc: str, config_dir: str) -> str:
     """Why the survey cannot be flown now (or at ``sun_utc``): night, a sun too low; "" if it can. The
-    place is the mission's site, or for a generated mission the predictor's latitude/longitude."""
-    yaml = load_node_params(os.path.join(config_dir, "shadow_predictor.yaml"), "shadow_predictor")
-    default = PredictorNodeConfig()
-    lat, lon, alt = (float(yaml.get(k, getattr(default, k))) for k in ("latitude", "longitude", "site_altitude_m"))
-    return SunPlace.of_mission(mission_file, lat, lon, alt).refusal(
-        datetime.now(UTC) + timedelta(seconds=_time_offset(sun_utc)))
+    place is the mission's site, or for a generated mission the predictor's latitude/longitude. Checked
+    in a short-lived process: this one lives as long as the flight, and pvlib with pandas (80 MB) would
+    stay loaded in it for one check."""
+    when = datetime.now(UTC) + timedelta(seconds=_time_offset(sun_utc))
+    run = subprocess.run([sys.executable, "-m", "shadow_predictor.site", mission_file,
+                          os.path.join(config_dir, "shadow_predictor.yaml"), when.isoformat()],
+                         capture_output=True, text=True)
+    if run.returncode != 0:
+        raise RuntimeError(f"the survey's sun could not be checked: {run.stderr.strip()[-800:]}")
+    return run.stdout.strip()
 
 
 def _suite(context) -> list:

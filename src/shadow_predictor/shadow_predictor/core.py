@@ -23,6 +23,7 @@ from shadow_predictor.ellipsoids import ExtractionConfig, classify, extract_obst
 from shadow_predictor.memory import ObservationMemory
 from shadow_predictor.raster import Raster
 from shadow_predictor.shadows import Cloud, ShadowField, cast_shadows, cloud_shadows, shadows_on_water, water_mask
+from shadow_predictor.site import PAPER_SITE
 from shadow_predictor.sun import SunPosition
 from shadow_predictor.tracking import ShadowTracker, TrackedObstacle, TrackerConfig
 
@@ -105,9 +106,9 @@ class PredictorNodeConfig:
 
     mission_file: str = ""  # mission JSON with the river; a geographic one's site gives the place and the DSM
     dsm_file: str = ""  # DSM: a GeoTIFF (with rasterio) or .npz with data, origin, cell; "" = no terrain
-    latitude: float = 30.5  # the place of a mission without a site (the generated families: the paper's) [deg]
-    longitude: float = 114.3
-    site_altitude_m: float = 20.0
+    latitude: float = PAPER_SITE.lat  # the place of a mission without a site (the generated families) [deg]
+    longitude: float = PAPER_SITE.lon
+    site_altitude_m: float = PAPER_SITE.alt_amsl
     grid_cell_m: float = 2.0  # the water grid, when no DSM gives one
     rate_hz: float = 5.0
     time_offset_s: float = 0.0  # added to the node's clock to get the UTC instant of the sun (sim time)

@@ -35,7 +35,6 @@ from glintguard_common.superellipsoid import ObstacleArrays
 from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
 from shadow_predictor.geojson import obstacles_geojson
 from shadow_predictor.raster import Raster
-from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore
 from shadow_predictor.site import Site, SunPlace
 
 
@@ -96,6 +95,8 @@ class ShadowPredictorNode(Node):
 class ShadowSegmenterNode(Node):
     def __init__(self) -> None:
         super().__init__("shadow_segmenter")
+        from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore  # scikit-image: here only
+
         self.config = node_params.declare(self, SegmenterNodeConfig(), ParameterDescriptor, FloatingPointRange,
                                           IntegerRange, rclpy.Parameter.Type)
         self.core = SegmenterNodeCore(self.config)

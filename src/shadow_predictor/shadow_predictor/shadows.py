@@ -16,7 +16,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from matplotlib.path import Path
+import shapely
 
 from glintguard_common.river import River
 from shadow_predictor.raster import Raster
@@ -149,7 +149,7 @@ def cloud_shadows(grid: Raster, clouds: list[Cloud], sun: SunPosition, t: float 
     pts = np.column_stack((gx.ravel(), gy.ravel()))
     mask = np.zeros(len(pts), dtype=bool)
     for cloud in clouds:
-        mask |= Path(cloud.shadow_outline(sun, t)).contains_points(pts)
+        mask |= shapely.intersects_xy(shapely.Polygon(cloud.shadow_outline(sun, t)), pts[:, 0], pts[:, 1])
     return ShadowField(grid.like(mask.reshape(grid.shape)), False)
 
 

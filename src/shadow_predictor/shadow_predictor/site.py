@@ -23,6 +23,7 @@ from shadow_predictor.sun import SunPosition, sun_position
 ALTITUDE_REFERENCE = "AMSL (mean sea level, as MAVLink reports it); WGS 84 horizontal datum"
 HOME_REFERENCE = "home: the water's altitude is unknown (no DSM, no --water-altitude); the take-off point's is used"
 MIN_SUN_ELEVATION_DEG = 10.0  # below this the survey is refused: the banks shade most of the water
+PAPER_SITE = GeoPoint(30.5, 114.3, 20.0)  # the place of a mission without a site (the paper's river, Wuhan)
 
 
 def parse_when(text: str) -> datetime:
@@ -72,6 +73,17 @@ class SunPlace:
         """The mission's site, or for a mission without one (or none given) the parameters' place."""
         site = Site.from_mission(mission_file) if mission_file else None
         return site.place if site is not None else cls(GeoPoint(latitude, longitude, altitude_m))
+
+
+def survey_refusal(mission_file: str, predictor_yaml: str, when: datetime) -> str:
+    """The launch's check before it starts anything: ``SunPlace.refusal`` at the mission's site, or for a
+    generated mission at the place of the predictor's parameter file."""
+    from glintguard_common.params import load_node_params
+
+    yaml = load_node_params(predictor_yaml, "shadow_predictor")
+    place = [float(yaml.get(k, d)) for k, d in (("latitude", PAPER_SITE.lat), ("longitude", PAPER_SITE.lon),
+                                                 ("site_altitude_m", PAPER_SITE.alt_amsl))]
+    return SunPlace.of_mission(mission_file, *place).refusal(when)
 
 
 @dataclass(frozen=True)
@@ -134,3 +146,9 @@ class Site:
                    d.get("source", ""), float(d.get("min_sun_elevation_deg", MIN_SUN_ELEVATION_DEG)),
                    tuple(tuple(map(float, p)) for p in d.get("fence", [])),
                    not str(o.get("alt_reference", ALTITUDE_REFERENCE)).startswith("home"))
+
+
+if __name__ == "__main__":  # python -m shadow_predictor.site MISSION PREDICTOR_YAML WHEN: the refusal, or nothing
+    import sys
+
+    print(survey_refusal(sys.argv[1], sys.argv[2], parse_when(sys.argv[3])))

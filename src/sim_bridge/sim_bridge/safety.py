@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass, replace
 
 import numpy as np
-from matplotlib.path import Path as PolygonPath
+import shapely
 
 from glintguard_common.state import Setpoint
 
@@ -88,7 +88,7 @@ def check_setpoint(position, velocity, yaw: float, yaw_rate: float, t: float, fe
     clamped[1] = min(max(clamped[1], fence.y_min), fence.y_max)
     if fence.polygon:
         poly = np.asarray(fence.polygon, dtype=float).reshape(-1, 2)
-        if not PolygonPath(poly).contains_point(clamped[:2]):
+        if not shapely.intersects_xy(shapely.Polygon(poly), clamped[0], clamped[1]):
             clamped[:2] = _nearest_on_polygon(poly, clamped[:2])
     if fence.corridor:  # the corridor joins the fence: a position in it is never clamped
         segment, r = np.asarray(fence.corridor[:4], dtype=float).reshape(2, 2), fence.corridor[4]
