@@ -3,7 +3,9 @@
 #   make test   create .venv, install, lint and run the whole test suite; then the core tests again in
 #               .venv-jazzy with Ubuntu 24.04's numpy 1.26 / scipy 1.11 (constraints-jazzy.txt); then, in
 #               that venv, the rclpy tests against a real ROS 2 Jazzy (make test-ros, tools/ros-test)
-#   make bench  speed targets (MPC step, scaling in N and K)
+#               then the image built and a flight across containers (make test-containers)
+#   make bench  speed targets (MPC step, scaling in N and K) and the suite's onboard footprint
+#   make image  the container image glintguard:jazzy, built offline (docs/containers.md)
 #   make campaign  the full Monte Carlo campaign (dense + sparse, 50 seeds, 3 algorithms)
 #   make sitl-campaign  dense missions against the real ArduPilot / PX4 SITLs, compared with the simulation
 #   make site-flights  the example geographic mission on both real SITLs from a bank take-off
@@ -19,7 +21,8 @@ JSTAMP := $(JAZZY)/.installed
 PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/sim_bridge src/glintguard_sim \
           src/glintguard_bringup
 
-.PHONY: demo test test-jazzy test-ros test-ros-sitl typecheck bench campaign sitl-campaign site-flights tune clean
+.PHONY: demo test test-jazzy test-ros test-ros-sitl test-containers image typecheck bench campaign sitl-campaign \
+	site-flights tune clean
 
 $(STAMP): requirements-dev.txt $(wildcard src/*/setup.py)
 	$(PYTHON) -m venv $(VENV)
@@ -36,6 +39,7 @@ test: $(STAMP)
 	$(MAKE) typecheck
 	$(MAKE) test-jazzy
 	$(MAKE) test-ros
+	$(MAKE) test-containers
 
 $(TYPED)/.installed: requirements-typecheck.txt
 	$(PYTHON) -m venv $(TYPED)
@@ -72,9 +76,19 @@ test-ros: $(JSTAMP)
 test-ros-sitl: $(JSTAMP)
 	GLINTGUARD_ROS_SITL=$(or $(AUTOPILOT),ardupilot) ROS_TESTS=tests/ros/sitl_flight.py bash tools/ros-test -s
 
-bench: $(STAMP)
+bench: $(STAMP) $(JSTAMP)
 	$(PY) -m pytest bench -p no:cacheprovider --benchmark-only --benchmark-columns=median,mean,stddev,rounds \
 		-o testpaths=bench
+	GLINTGUARD_IMAGE=$$(docker image inspect glintguard:jazzy > /dev/null 2>&1 && echo glintguard:jazzy) \
+		ROS_TESTS=bench/ros_footprint.py bash tools/ros-test -s -p no:warnings
+
+# the image glintguard:jazzy with nothing pulled from a registry (docs/containers.md)
+image:
+	bash tools/make-image
+
+# the image built, then flown across containers (skipped, saying why, where no Docker daemon can run)
+test-containers: $(JSTAMP)
+	bash tools/container-test
 
 campaign: $(STAMP)
 	time $(VENV)/bin/glintguard campaign --scenario dense,sparse --runs 50 --seed 0 --workers 2 --out out/campaign \

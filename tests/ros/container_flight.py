@@ -33,11 +33,12 @@ PORT = 14591
 SEED = 3
 
 
-def docker(*args: str, check: bool = True, timeout: float = 300.0) -> str:
+def docker(*args: str, check: bool = True, timeout: float = 300.0, stderr: bool = False) -> str:
+    """``docker ARGS``' stdout (``stderr``: its stderr, where ``docker logs`` puts a container's)."""
     run = subprocess.run(["docker", *args], capture_output=True, text=True, timeout=timeout)
     if check and run.returncode != 0:
         raise RuntimeError(f"docker {' '.join(args[:3])} ...: {run.stderr[-2000:]}")
-    return run.stdout
+    return run.stderr if stderr else run.stdout
 
 
 def container(name: str, data: Path, command: list[str], mounts: tuple[str, ...] = ()) -> str:
@@ -84,7 +85,7 @@ def test_the_containerised_suite_flies_a_dense_mission_seen_from_the_host(tmp_pa
         heard = listen(scenario, ENGAGE_S + 60.0 + scenario.time_limit,
                        collect=(topics.OBSERVED_MASK, topics.OBSTACLES))
         containers_s = time.monotonic() - started
-        logs = {n: docker("logs", n, check=False) for n in names}
+        logs = {n: docker("logs", n, check=False) + docker("logs", n, check=False, stderr=True) for n in names}
     finally:
         for n in names:
             docker("rm", "-f", n, check=False, timeout=120.0)
@@ -102,6 +103,7 @@ def test_the_containerised_suite_flies_a_dense_mission_seen_from_the_host(tmp_pa
               "setpoint_rate_hz": rate_hz(np.array(flying)),
               "observed_masks": len(heard.collected[topics.OBSERVED_MASK.name]),
               "obstacle_messages": len(heard.collected[topics.OBSTACLES.name]),
+              "containers_to_first_setpoint_s": heard.setpoints[0][0] - started if heard.setpoints else None,
               "containers_to_goal_s": containers_s, "mission_span_s": span}
     (tmp_path / "result.json").write_text(json.dumps(result, indent=1))
     print(f"dense seed {SEED}, the suite in a container, {AUTOPILOT} in another, heard from the host "

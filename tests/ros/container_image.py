@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ast
 import os
+import shutil
 import subprocess
 import time
 import uuid
@@ -59,6 +60,16 @@ def test_the_image_lists_every_node_has_the_cli_and_runs_as_a_user_without_a_key
     assert not [w for w in out.split() if w.endswith(".key") or "signing" in w], out
 
 
+def test_the_compose_file_is_valid_for_docker_compose() -> None:
+    compose = shutil.which("docker-compose")
+    if not compose:
+        pytest.skip("no docker-compose here (tools/container-test installs Debian's where it is root)")
+    run = subprocess.run([compose, "-f", str(REPO / "docker" / "compose.yaml"), "config", "--services"],
+                         capture_output=True, text=True, timeout=60)
+    assert run.returncode == 0, run.stderr
+    assert set(run.stdout.split()) == {"vehicle", "suite", "record"}, run.stdout
+
+
 def test_each_node_runs_in_the_image_and_is_seen_from_the_host(tmp_path: Path) -> None:
     if not IMAGE:
         pytest.skip("GLINTGUARD_IMAGE is not set: tools/container-test builds the image and sets it")
@@ -73,7 +84,7 @@ def test_each_node_runs_in_the_image_and_is_seen_from_the_host(tmp_path: Path) -
     name = f"glintguard-smoke-{uuid.uuid4().hex[:8]}"
     domain = os.environ.get("ROS_DOMAIN_ID", "0")
     docker("run", "-d", "--name", name, "--network", "host", "-e", f"ROS_DOMAIN_ID={domain}", IMAGE, "bash", "-c",
-           "glintguard scenario --scenario dense --seed 3 --out /tmp/m.json && " + " ".join(runs) + " wait")
+           "glintguard scenario --scenario dense --seed 3 --out /tmp/m.json || exit 1; " + " ".join(runs) + " wait")
     expected = {f"{NAMESPACE}/{yaml.get(exe, pkg)}" for pkg, exe in NODES}
     try:
         seen: set[str] = set()
@@ -81,12 +92,16 @@ def test_each_node_runs_in_the_image_and_is_seen_from_the_host(tmp_path: Path) -
         while time.monotonic() < end and not expected <= seen:
             seen = set(ros2("node", "list", "--no-daemon").split())
             time.sleep(2.0)
-        echoed = subprocess.run(["ros2", "topic", "echo", "--once", f"{NAMESPACE}/shadows/obstacles",
-                                 "glintguard_msgs/msg/ShadowObstacleArray", "--qos-durability", "transient_local",
-                                 "--qos-reliability", "reliable"], capture_output=True, text=True, timeout=60)
-        logs = docker("logs", name, check=False)
+        try:
+            echoed = subprocess.run(["ros2", "topic", "echo", "--once", f"{NAMESPACE}/shadows/obstacles",
+                                     "glintguard_msgs/msg/ShadowObstacleArray", "--qos-durability",
+                                     "transient_local", "--qos-reliability", "reliable"],
+                                    capture_output=True, text=True, timeout=60).stdout
+        except subprocess.TimeoutExpired:
+            echoed = ""
     finally:
+        logs = docker("logs", name, check=False) + docker("logs", name, check=False, stderr=True)
         docker("rm", "-f", name, check=False, timeout=120.0)
     (tmp_path / "smoke.log").write_text(logs)
     assert expected <= seen, f"not seen from the host: {expected - seen}\n{logs[-3000:]}"
-    assert "header" in echoed.stdout, echoed.stderr[-2000:]
+    assert "header" in echoed, f"no obstacles heard from the host in 60 s\n{logs[-3000:]}"

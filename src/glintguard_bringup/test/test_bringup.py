@@ -154,8 +154,9 @@ def test_every_setup_py_dependency_is_in_the_images_requirements():
 
 
 def test_the_compose_suite_launches_with_declared_arguments_and_the_camera_on():
-    """No docker compose here to validate it: its suite's launch takes only arguments the launch file
-    declares, flies with the simulated camera (not blind), and every service runs the image it builds."""
+    """Its suite's launch takes only arguments the launch file declares, flies with the simulated camera
+    (not blind), every service runs the image it builds, on the host network (DDS on loopback reaches
+    the host; the vehicle is at 127.0.0.1). tests/ros/container_image.py has docker-compose check it."""
     compose = yaml.safe_load((SRC.parent / "docker" / "compose.yaml").read_text())
     declared = set(re.findall(r'DeclareLaunchArgument\("(\w+)"',
                               (BRINGUP / "launch" / "glintguard.launch.py").read_text()))
@@ -165,6 +166,8 @@ def test_the_compose_suite_launches_with_declared_arguments_and_the_camera_on():
     assert "sim_camera:=${SIM_CAMERA:-true}" in command
     images = {svc.get("image") for svc in compose["services"].values()}
     assert images == {compose["services"]["vehicle"]["image"]} == {"glintguard:jazzy"}
+    assert {svc.get("network_mode") for svc in compose["services"].values()} == {"host"}
+    assert "127.0.0.1:14540" in compose["services"]["vehicle"]["command"] and "127.0.0.1:14540" in command
 
 
 def test_versions_agree_between_setup_py_and_package_xml():
