@@ -2,7 +2,8 @@
 processes, the simulated camera left out) and ≤ 0.15 of a core, in one process (``one_process:=true``),
 here and inside the image; start-up to the first setpoint reported. The multi-process suite is measured
 too, for the comparison (no target). Run by ``make bench`` under ROS 2 (tools/ros-test), not named
-test_*.py: the core benchmarks' collection has no rclpy."""
+test_*.py: the core benchmarks' collection has no rclpy. Results: out/footprint/<where>_<layout>.json, which
+docs/data/footprint keeps (docs/containers.md's table, checked by tests/test_docs_containers.py)."""
 
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ def footprint(where: str, one_process: bool, out: Path) -> dict:
     assert run.returncode == 0, run.stdout[-2000:] + run.stderr[-2000:]
     result = json.loads(run.stdout.splitlines()[0])
     out.mkdir(parents=True, exist_ok=True)
-    (out / "footprint.json").write_text(json.dumps(result, indent=1))
+    (out.parent / f"{out.name}.json").write_text(json.dumps(result, indent=1))  # docs/data/footprint's form
     print(f"{where}, one process {one_process}: {result}\n" + "\n".join(run.stdout.splitlines()[1:]))
     return result
 

@@ -148,6 +148,12 @@ def measure(one_process: bool, settle_s: float, window_s: float, out: Path, seed
     return result
 
 
+def table_row(label: str, result: dict) -> str:
+    """One row of docs/containers.md's footprint table (where | RSS | PSS | cores | first setpoint)."""
+    return (f"| {label} | {result['rss_mb']:.0f} MB | {result['pss_mb']:.0f} MB | {result['cpu_cores']:.2f} | "
+            f"{result['first_setpoint_s']:.1f} s |")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="glintguard_footprint", description=__doc__.split("\n\n")[0])
     ap.add_argument("--one-process", action="store_true", help="the suite's one_process:=true")
