@@ -16,7 +16,7 @@ PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 JAZZY  := .venv-jazzy
 TYPED  := .venv-typecheck
-NODES  := $(wildcard src/*/*/node.py) src/glintguard_bringup/glintguard_bringup/suite.py
+NODES  := $(wildcard src/*/*/node.py)
 JSTAMP := $(JAZZY)/.installed
 PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/sim_bridge src/glintguard_sim \
           src/glintguard_bringup

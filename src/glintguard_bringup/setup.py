@@ -16,7 +16,7 @@ setup(
         ("share/" + package_name + "/rviz", glob("rviz/*.rviz")),
     ],
     install_requires=["setuptools"],
-    entry_points={"console_scripts": ["glintguard_suite = glintguard_bringup.suite:main",
+    entry_points={"console_scripts": ["glintguard_suite = glintguard_bringup.node:main",
                                       "glintguard_footprint = glintguard_bringup.footprint:main"]},
     zip_safe=True,
     maintainer="glintguard developers",

@@ -50,16 +50,17 @@ def container(name: str, data: Path, command: list[str], mounts: tuple[str, ...]
     return name
 
 
-def vehicle_command(data: Path) -> tuple[list[str], tuple[str, ...], str, str]:
-    """(command, mounts, the suite's connection URL, its autopilot) of the vehicle's container."""
+def vehicle_command() -> tuple[list[str], tuple[str, ...], str]:
+    """(command, mounts, the suite's connection URL) of the vehicle's container (ArduPilot either way:
+    the simulator flies ArduPilot's behaviour and calibrated response)."""
     if AUTOPILOT == "ardupilot":
         # run-sitl returns once the SITL listens; the container then lives as long as the SITL does
         cmd = ["bash", "-c", "/sitl/ardupilot/run-sitl /data/sitl > /data/run-sitl.log && "
                "while kill -0 $(cat /data/sitl/sitl.pid) 2> /dev/null; do sleep 1; done"]
-        return cmd, (f"{sitl.sitl_dir()}:/sitl:ro",), "tcp:127.0.0.1:5760", "ardupilot"
+        return cmd, (f"{sitl.sitl_dir()}:/sitl:ro",), "tcp:127.0.0.1:5760"
     cmd = ["glintguard", "vehicle-sim", "--listen", f"udpin:127.0.0.1:{PORT}", "--autopilot", "ardupilot",
            "--boot-s", "2", "--target-log", "/data/targets.csv"]
-    return cmd, (), f"udpout:127.0.0.1:{PORT}", "ardupilot"
+    return cmd, (), f"udpout:127.0.0.1:{PORT}"
 
 
 def test_the_containerised_suite_flies_a_dense_mission_seen_from_the_host(tmp_path) -> None:
@@ -73,14 +74,14 @@ def test_the_containerised_suite_flies_a_dense_mission_seen_from_the_host(tmp_pa
     scenario = generate("dense", SEED)
     scenario.save(data / "mission.json")
     tag = uuid.uuid4().hex[:8]
-    cmd, mounts, url, autopilot = vehicle_command(data)
+    cmd, mounts, url = vehicle_command()
     names = []
     try:
         started = time.monotonic()
         names.append(container(f"glintguard-vehicle-{tag}", data, cmd, mounts))
         names.append(container(f"glintguard-suite-{tag}", data, [
             "ros2", "launch", "glintguard_bringup", "glintguard.launch.py", "mission_file:=/data/mission.json",
-            f"autopilot:={autopilot}", f"connection_url:={url}", "allow_arming:=true", "sim_camera:=true",
+            "autopilot:=ardupilot", f"connection_url:={url}", "allow_arming:=true", "sim_camera:=true",
             f"sun_utc:={SUN_UTC}", "one_process:=true"]))
         heard = listen(scenario, ENGAGE_S + 60.0 + scenario.time_limit,
                        collect=(topics.OBSERVED_MASK, topics.OBSTACLES))

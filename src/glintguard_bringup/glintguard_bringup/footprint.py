@@ -57,11 +57,14 @@ def sample(pid: int) -> Sample | None:
         return None
     fields = stat[stat.rindex(")") + 2:].split()  # after "pid (comm) "
     cpu_s = (int(fields[11]) + int(fields[12])) / TICKS  # utime, stime
-    status = {k: v for k, _, v in (line.partition(":") for line in _read(f"/proc/{pid}/status").splitlines())}
-    rollup = {k: v for k, _, v in (line.partition(":") for line in _read(f"/proc/{pid}/smaps_rollup").splitlines())}
-    kb = lambda d, k: float(d.get(k, "0 kB").split()[0]) / 1024.0  # noqa: E731
     cmd = _read(f"/proc/{pid}/cmdline").replace("\0", " ").strip()
-    return Sample(pid, cmd[:160], cpu_s, kb(status, "VmRSS"), kb(rollup, "Pss"))
+    return Sample(pid, cmd[:160], cpu_s, _mb(f"/proc/{pid}/status", "VmRSS"), _mb(f"/proc/{pid}/smaps_rollup", "Pss"))
+
+
+def _mb(path: str, key: str) -> float:
+    """A "key:   123 kB" line of a /proc file, in MB (0 if absent)."""
+    fields = {k: v for k, _, v in (line.partition(":") for line in _read(path).splitlines())}
+    return float(fields.get(key, "0 kB").split()[0]) / 1024.0
 
 
 def session_pids(sid: int) -> list[int]:

@@ -82,16 +82,19 @@ def _suite(context) -> list:
     mission = {"mission_file": arg["mission_file"]}
     share = get_package_share_directory("glintguard_bringup")
 
+    def sources(name: str) -> list:
+        """A node's parameters in order (later wins): its YAML, then the launch's values."""
+        return [os.path.join(arg["config_dir"], f"{name}.yaml"), common,
+                {} if name == "sim_bridge" else mission, per_node.get(name, {})]
+
     def node(pkg: str, exe: str, name: str) -> Node:
         return Node(package=pkg, executable=exe, name=name, output="screen", emulate_tty=True,
-                    parameters=[os.path.join(arg["config_dir"], f"{name}.yaml"), common,
-                                {} if name == "sim_bridge" else mission, per_node.get(name, {})])
+                    parameters=sources(name))
 
     suite = [(pkg, exe, pkg) for pkg, exe in NODES] + ([SEGMENTER] if flag["sim_camera"] and images else [])
     if flag["one_process"]:  # the camera stays a process of its own: on a UAV it is the camera's driver
         names = [name for _, _, name in suite]
-        params = {name: [os.path.join(arg["config_dir"], f"{name}.yaml"), common,
-                         {} if name == "sim_bridge" else mission, per_node.get(name, {})] for name in names}
+        params = {name: sources(name) for name in names}
         nodes = [Node(package="glintguard_bringup", executable="glintguard_suite", output="screen", emulate_tty=True,
                       arguments=names, ros_arguments=["--params-file", one_process_params(params, arg["namespace"])])]
     else:

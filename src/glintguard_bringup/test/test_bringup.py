@@ -69,13 +69,10 @@ def test_parameter_rules():
 
 
 def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
-    for pkg in [*PACKAGES, "glintguard_common"]:
+    for pkg in [*PACKAGES, "glintguard_common", "glintguard_bringup"]:  # bringup's node.py: the one-process suite
         for f in (SRC / pkg / pkg).glob("*.py"):
             imports_rclpy = re.search(r"^\s*(import rclpy|from rclpy)", f.read_text(), re.M)
             assert bool(imports_rclpy) == (f.name == "node.py"), f
-    # and the one-process runner of the suite
-    for f in (BRINGUP / "glintguard_bringup").glob("*.py"):
-        assert bool(re.search(r"^\s*(import rclpy|from rclpy)", f.read_text(), re.M)) == (f.name == "suite.py"), f
     for pkg, exe, entry in EXECUTABLES:
         assert f'"{exe} = {pkg}.node:{entry}"' in (SRC / pkg / "setup.py").read_text()
     launch = (BRINGUP / "launch" / "glintguard.launch.py").read_text()
@@ -95,14 +92,14 @@ def test_only_node_py_imports_rclpy_and_entry_points_match_the_launch_file():
 def test_the_one_process_suite_makes_every_node_of_the_launch():
     """glintguard_suite's table names each node the launch runs, by a create() or node class that its
     node.py defines (read from the sources: importing them needs rclpy)."""
-    suite = ast.parse((BRINGUP / "glintguard_bringup" / "suite.py").read_text())
+    suite = ast.parse((BRINGUP / "glintguard_bringup" / "node.py").read_text())
     NODES = ast.literal_eval(next(n.value for n in ast.walk(suite)
                                   if isinstance(n, ast.Assign) and getattr(n.targets[0], "id", "") == "NODES"))
     assert set(NODES) == set(CONFIGS)
     for name, (module, attr) in NODES.items():
         source = (SRC / module.split(".")[0] / (module.replace(".", "/") + ".py")).read_text()
         assert re.search(rf"^(def|class) {attr}\b", source, re.M), (name, module, attr)
-    assert '"glintguard_suite = glintguard_bringup.suite:main"' in (BRINGUP / "setup.py").read_text()
+    assert '"glintguard_suite = glintguard_bringup.node:main"' in (BRINGUP / "setup.py").read_text()
 
 
 def test_the_one_process_parameter_file_gives_each_node_what_the_launch_gives_it(tmp_path):
