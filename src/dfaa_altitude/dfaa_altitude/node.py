@@ -8,7 +8,6 @@ a timer at rate_hz. Parameters: dfaa_altitude.core.DfaaNodeConfig.
 import rclpy
 import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
-from rclpy import qos
 from rclpy.node import Node
 
 from dfaa_altitude.core import DfaaNodeConfig, build_dfaa_core
@@ -26,11 +25,10 @@ class DfaaNode(Node):
         self.config = node_params.declare(self, DfaaNodeConfig(), ParameterDescriptor, FloatingPointRange,
                                           IntegerRange, rclpy.Parameter.Type, DYNAMIC)
         self.core = build_dfaa_core(self.config)
-        self.pub = self.create_publisher(rc.rclpy_types(topics.ALTITUDE.msgtype), topics.ALTITUDE.name,
-                                         node_params.qos_profile(topics.ALTITUDE.qos, qos))
+        self.pub = node_params.publisher(self, topics.ALTITUDE, rclpy)
         for t, handler in ((topics.ODOM, self.on_odom), (topics.OBSTACLES, self.on_obstacles),
                            (topics.STATUS, self.on_status)):
-            self.create_subscription(rc.rclpy_types(t.msgtype), t.name, handler, node_params.qos_profile(t.qos, qos))
+            node_params.subscription(self, t, handler, rclpy)
         self.add_on_set_parameters_callback(self.on_parameters)
         self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
 

@@ -10,7 +10,7 @@ sim_bridge:
     component_id: 191
     key_file: ''
     allow_unsigned: false
-    loop_hz: 100.0
+    loop_hz: 40.0
     map_origin: [0.0, 0.0]  # map position of home; the launch file sets the mission's start
     mission_file: ''  # a geographic mission (glintguard mission import) is placed by the autopilot's GPS origin
     max_mission_distance_m: 1000.0  # refuse a geographic mission whose start is farther from the vehicle

@@ -28,7 +28,7 @@ from datetime import UTC, datetime, timedelta
 from ament_index_python.packages import get_package_share_directory
 from glintguard_bringup.params_file import one_process_params
 from launch import LaunchDescription
-from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction
+from launch.actions import DeclareLaunchArgument, GroupAction, OpaqueFunction, SetEnvironmentVariable
 from launch_ros.actions import Node, PushRosNamespace
 
 from glintguard_common.deployment import node_overrides
@@ -78,7 +78,8 @@ def _suite(context) -> list:
         per_node.setdefault(name, {})["time_offset_s"] = _time_offset(arg["sun_utc"])
     images = arg["camera_output"] == "image"
     per_node["shadow_camera"] = {"output": arg["camera_output"]}
-    common = {"use_sim_time": flag["use_sim_time"]}
+    # no ~/get_type_description service: one fewer entity in the executor's wait set at every wake-up
+    common = {"use_sim_time": flag["use_sim_time"], "start_type_description_service": False}
     mission = {"mission_file": arg["mission_file"]}
     share = get_package_share_directory("glintguard_bringup")
 
@@ -104,7 +105,10 @@ def _suite(context) -> list:
     if flag["rviz"]:
         nodes.append(Node(package="rviz2", executable="rviz2", parameters=[common],
                           arguments=["-d", os.path.join(share, "rviz", "glintguard.rviz")]))
-    return [GroupAction([PushRosNamespace(arg["namespace"]), *nodes])]
+    # numpy's OpenBLAS starts a thread per core that spins after each call; the nodes' matrices are small, and
+    # one thread does them as fast while sparing a tenth of a core (docs/containers.md)
+    one_blas_thread = SetEnvironmentVariable("OPENBLAS_NUM_THREADS", "1")
+    return [GroupAction([PushRosNamespace(arg["namespace"]), one_blas_thread, *nodes])]
 
 
 def generate_launch_description() -> LaunchDescription:

@@ -12,6 +12,8 @@ holds the logic, tested here:
 * ``update``: validates a run-time change by rebuilding the config — refused
   if read-only or invalid, with the reason;
 * ``qos_profile``: a glintguard_common.topics QoS as an rclpy QoSProfile;
+* ``publisher`` / ``subscription``: a node's endpoint on a glintguard_common.topics topic, its QoS
+  from there and without rclpy's default QoS event handlers (see ``no_events``);
 * ``run``: every node's main (Jazzy's init / spin / shutdown), a Ctrl-C at any instant a clean exit;
   several nodes in one process (the suite's ``one_process:=true``) share one executor.
 """
@@ -22,8 +24,9 @@ import signal
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
+from glintguard_common import ros_convert as rc
 from glintguard_common.params import from_params, to_params
-from glintguard_common.topics import QosSpec
+from glintguard_common.topics import QosSpec, Topic
 
 T = TypeVar("T")
 
@@ -86,6 +89,32 @@ def qos_profile(spec: QosSpec, qos):
         depth=spec.depth, history=qos.HistoryPolicy.KEEP_LAST,
         reliability=qos.ReliabilityPolicy.RELIABLE if spec.reliable else qos.ReliabilityPolicy.BEST_EFFORT,
         durability=qos.DurabilityPolicy.TRANSIENT_LOCAL if spec.transient_local else qos.DurabilityPolicy.VOLATILE)
+
+
+def no_events(callbacks_cls):
+    """Event callbacks without rclpy's defaults (``callbacks_cls``: rclpy.event_handler's
+    PublisherEventCallbacks or SubscriptionEventCallbacks).
+
+    By default rclpy gives every publisher and subscription two event handlers (incompatible QoS,
+    incompatible type) that only log a warning. Each is a waitable that the single-threaded executor
+    re-adds to its wait set and checks at every wake-up: with the suite's ~200 wake-ups a second in one
+    process they took a fifth of a core. The suite's own endpoints are compatible by construction (one
+    QoS per topic, glintguard_common.topics); a peer with incompatible QoS still warns on its side
+    (rclpy's and rclcpp's endpoints keep their default handlers), and ``ros2 topic info -v`` shows both."""
+    return callbacks_cls(use_default_callbacks=False)
+
+
+def publisher(node, topic: Topic, rclpy):
+    """``node``'s publisher on ``topic`` (``rclpy``: the rclpy module, with qos and event_handler loaded)."""
+    return node.create_publisher(rc.rclpy_types(topic.msgtype), topic.name, qos_profile(topic.qos, rclpy.qos),
+                                 event_callbacks=no_events(rclpy.event_handler.PublisherEventCallbacks))
+
+
+def subscription(node, topic: Topic, callback, rclpy):
+    """``node``'s subscription to ``topic``, ``callback`` taking each message."""
+    return node.create_subscription(rc.rclpy_types(topic.msgtype), topic.name, callback,
+                                    qos_profile(topic.qos, rclpy.qos),
+                                    event_callbacks=no_events(rclpy.event_handler.SubscriptionEventCallbacks))
 
 
 class SigintFlag:

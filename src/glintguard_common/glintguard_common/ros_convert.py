@@ -15,6 +15,7 @@ import array
 import importlib
 import math
 from collections.abc import Callable
+from functools import cache
 
 import numpy as np
 from scipy.spatial.transform import Rotation
@@ -28,8 +29,9 @@ KIND_COLORS = {"shadow": (0.3, 0.3, 0.3), "terrain_shadow": (0.35, 0.25, 0.1), "
                "observed_shadow": (0.1, 0.1, 0.1), "glint": (1.0, 0.9, 0.2)}
 
 
+@cache
 def rclpy_types(name: str):
-    """The generated class of ``pkg/msg/Name`` (only in a ROS 2 environment)."""
+    """The generated class of ``pkg/msg/Name`` (only in a ROS 2 environment), imported once."""
     pkg, _, cls = name.split("/")
     return getattr(importlib.import_module(f"{pkg}.msg"), cls)
 

@@ -16,7 +16,6 @@ import math
 import rclpy
 import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy import qos
 from rclpy.node import Node
 
 from glintguard_common import node_params, topics
@@ -39,12 +38,9 @@ class ShadowCameraNode(Node):
         self.bridge_prefix = self.get_namespace().rstrip("/") + "/"
         self.renderer = ImageRenderer(self.camera) if self.config.output == "image" else None
         outputs = (topics.CAMERA_IMAGE, topics.CAMERA_INFO) if self.renderer else (topics.OBSERVED_MASK,)
-        self.pubs = {t.name: self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
-                                                   node_params.qos_profile(t.qos, qos)) for t in outputs}
-        self.create_subscription(rc.rclpy_types(topics.ODOM.msgtype), topics.ODOM.name, self.on_odom,
-                                 node_params.qos_profile(topics.ODOM.qos, qos))
-        self.create_subscription(rc.rclpy_types(topics.DIAGNOSTICS.msgtype), topics.DIAGNOSTICS.name,
-                                 self.on_diagnostics, node_params.qos_profile(topics.DIAGNOSTICS.qos, qos))
+        self.pubs = {t.name: node_params.publisher(self, t, rclpy) for t in outputs}
+        node_params.subscription(self, topics.ODOM, self.on_odom, rclpy)
+        node_params.subscription(self, topics.DIAGNOSTICS, self.on_diagnostics, rclpy)
         self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
 
     def now(self) -> float:

@@ -1,14 +1,13 @@
 """ROS 2 glue of the planner core (the only rclpy import of ifds_planner).
 
 Subscribes uav/odom, shadows/obstacles, dfaa/altitude_command; publishes
-planner/setpoint, planner/predicted_path and planner/status from a 10 Hz
-timer (ROS time: sim time works). Parameters: ifds_planner.core.PlannerNodeConfig.
+planner/setpoint, planner/predicted_path (only while subscribed: it is a view) and planner/status
+from a 10 Hz timer (ROS time: sim time works). Parameters: ifds_planner.core.PlannerNodeConfig.
 """
 
 import rclpy
 import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
-from rclpy import qos
 from rclpy.node import Node
 
 from glintguard_common import node_params, topics
@@ -27,12 +26,11 @@ class PlannerNode(Node):
         self.config = node_params.declare(self, PlannerNodeConfig(), ParameterDescriptor, FloatingPointRange,
                                           IntegerRange, rclpy.Parameter.Type, DYNAMIC)
         self.core = build_planner_core(self.config, log=self.get_logger().info)
-        self.pubs = {t.name: self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
-                                                   node_params.qos_profile(t.qos, qos))
+        self.pubs = {t.name: node_params.publisher(self, t, rclpy)
                      for t in (topics.SETPOINT, topics.PATH, topics.STATUS)}
         for t, handler in ((topics.ODOM, self.on_odom), (topics.OBSTACLES, self.on_obstacles),
                            (topics.ALTITUDE, self.on_altitude)):
-            self.create_subscription(rc.rclpy_types(t.msgtype), t.name, handler, node_params.qos_profile(t.qos, qos))
+            node_params.subscription(self, t, handler, rclpy)
         self.add_on_set_parameters_callback(self.on_parameters)
         self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
 
@@ -65,8 +63,9 @@ class PlannerNode(Node):
         if result is None:
             return
         self.pubs[topics.SETPOINT.name].publish(rc.setpoint_to_msg(result.setpoint, rc.rclpy_types))
-        self.pubs[topics.PATH.name].publish(rc.path_to_msg(result.predicted_path, now, self.config.envelope.dt,
-                                                           rc.rclpy_types))
+        if self.pubs[topics.PATH.name].get_subscription_count():  # a view: built only while something listens
+            self.pubs[topics.PATH.name].publish(rc.path_to_msg(result.predicted_path, now, self.config.envelope.dt,
+                                                               rc.rclpy_types))
         self.pubs[topics.STATUS.name].publish(rc.status_to_msg(result.status, now, rc.rclpy_types, inputs))
 
     def on_parameters(self, params) -> SetParametersResult:

@@ -4,7 +4,8 @@ shadow_predictor_node: a timer at rate_hz: the sun for the node's clock (+ time_
 site, terrain shadows from the DSM, and what the camera has seen: every frame on
 shadows/observed_mask (an OccupancyGrid on the water grid) goes into the observation memory at its
 stamp (shadow_predictor.memory), so a shadow outside the latest footprint is kept → tracked
-obstacles on shadows/obstacles and RViz markers on shadows/markers (both transient local). A
+obstacles on shadows/obstacles and RViz markers on shadows/markers (both transient local; the
+markers and the GeoJSON only while subscribed). A
 geographic mission (one with a site) gives the place (latitude/longitude are then unused) and its
 DSM, and the obstacles go out as GeoJSON in WGS 84 on shadows/geojson too. At night or with the sun
 below the minimum (at the site, or at latitude/longitude for a generated mission) it says why the
@@ -24,7 +25,6 @@ import numpy as np
 import rclpy
 import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy import qos
 from rclpy.node import Node
 
 from glintguard_common import node_params, topics
@@ -48,13 +48,11 @@ class ShadowPredictorNode(Node):
         self.site = Site.from_mission(c.mission_file) if c.mission_file else None
         self.place = self.site.place if self.site else SunPlace(GeoPoint(c.latitude, c.longitude, c.site_altitude_m))
         published = (topics.OBSTACLES, topics.MARKERS) + ((topics.SHADOWS_GEOJSON,) if self.site else ())
-        self.pubs = {t.name: self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
-                                                   node_params.qos_profile(t.qos, qos)) for t in published}
+        self.pubs = {t.name: node_params.publisher(self, t, rclpy) for t in published}
         if self.site:
             o = self.site.origin
             self.get_logger().info(f"the sun at the mission's site {o.lat:.6f}, {o.lon:.6f}")
-        self.create_subscription(rc.rclpy_types(topics.OBSERVED_MASK.msgtype), topics.OBSERVED_MASK.name,
-                                 self.on_mask, node_params.qos_profile(topics.OBSERVED_MASK.qos, qos))
+        node_params.subscription(self, topics.OBSERVED_MASK, self.on_mask, rclpy)
         self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
 
     def on_mask(self, msg) -> None:
@@ -83,8 +81,10 @@ class ShadowPredictorNode(Node):
         horizon = c.predictor.horizon_s
         self.pubs[topics.OBSTACLES.name].publish(rc.obstacles_to_msg(obstacles, t, horizon, rc.rclpy_types, kinds,
                                                                      cov))
-        self.pubs[topics.MARKERS.name].publish(rc.obstacle_markers(obstacles, t, horizon, rc.rclpy_types, kinds))
-        if self.site:
+        # the views (RViz's markers, a map's GeoJSON) are built only while something listens to them
+        if self.pubs[topics.MARKERS.name].get_subscription_count():
+            self.pubs[topics.MARKERS.name].publish(rc.obstacle_markers(obstacles, t, horizon, rc.rclpy_types, kinds))
+        if self.site and self.pubs[topics.SHADOWS_GEOJSON.name].get_subscription_count():
             self.pubs[topics.SHADOWS_GEOJSON.name].publish(rc.string(obstacles_geojson(obstacles, self.site.frame,
                                                                                        kinds), rc.rclpy_types))
         refusal = self.place.refusal(when)
@@ -100,12 +100,10 @@ class ShadowSegmenterNode(Node):
         self.config = node_params.declare(self, SegmenterNodeConfig(), ParameterDescriptor, FloatingPointRange,
                                           IntegerRange, rclpy.Parameter.Type)
         self.core = SegmenterNodeCore(self.config)
-        self.pub = self.create_publisher(rc.rclpy_types(topics.OBSERVED_MASK.msgtype), topics.OBSERVED_MASK.name,
-                                         node_params.qos_profile(topics.OBSERVED_MASK.qos, qos))
+        self.pub = node_params.publisher(self, topics.OBSERVED_MASK, rclpy)
         for topic, callback in ((topics.ODOM, self.on_odom), (topics.CAMERA_INFO, self.on_info),
                                 (topics.CAMERA_IMAGE, self.on_image)):
-            self.create_subscription(rc.rclpy_types(topic.msgtype), topic.name, callback,
-                                     node_params.qos_profile(topic.qos, qos))
+            node_params.subscription(self, topic, callback, rclpy)
 
     def on_odom(self, msg) -> None:
         try:

@@ -37,6 +37,9 @@ def parse_when(text: str) -> datetime:
     return when
 
 
+SUN_SAMPLE_S = 60  # pvlib is evaluated at whole minutes; the sun between them is interpolated
+
+
 @lru_cache(maxsize=16)
 def _sun_at(second: int, lat: float, lon: float, alt_amsl: float) -> SunPosition:
     return sun_position(datetime.fromtimestamp(second, UTC), lat, lon, alt_amsl)
@@ -50,11 +53,18 @@ class SunPlace:
     min_sun_elevation_deg: float = MIN_SUN_ELEVATION_DEG
 
     def sun(self, when: datetime) -> SunPosition:
-        """The sun at ``when``'s whole second (it moves 0.004° a second), computed once per second: the
-        nodes ask at 10 Hz, and one pvlib evaluation costs a millisecond and a half."""
+        """The sun at ``when``: its direction interpolated between pvlib's at the whole minutes around
+        it, then normalised. The nodes ask at 10 Hz and one pvlib evaluation costs about 6 ms; the sun
+        turns 0.25° a minute along a smooth arc, so the chord is within 1e-4° of it (the azimuth is
+        not interpolated itself: near the zenith it can swing fast)."""
         if when.tzinfo is None:
             raise ValueError("the time must be time-zone aware (a naive time is ambiguous)")
-        return _sun_at(math.floor(when.timestamp()), self.origin.lat, self.origin.lon, self.origin.alt_amsl)
+        t = when.timestamp()
+        start = math.floor(t / SUN_SAMPLE_S) * SUN_SAMPLE_S
+        here = (self.origin.lat, self.origin.lon, self.origin.alt_amsl)
+        a, b = _sun_at(start, *here), _sun_at(start + SUN_SAMPLE_S, *here)
+        w = (t - start) / SUN_SAMPLE_S
+        return SunPosition.toward((1.0 - w) * a.direction_enu + w * b.direction_enu)
 
     def refusal(self, when: datetime) -> str:
         """Why the survey cannot be flown at ``when`` ("" if it can): night, or a sun too low. Nothing

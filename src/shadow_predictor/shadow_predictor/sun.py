@@ -30,6 +30,12 @@ class SunPosition:
         az, el = math.radians(self.azimuth_deg), math.radians(self.elevation_deg)
         return np.array([math.sin(az) * math.cos(el), math.cos(az) * math.cos(el), math.sin(el)])
 
+    @classmethod
+    def toward(cls, direction_enu: np.ndarray) -> SunPosition:
+        """The position whose ``direction_enu`` is ``direction_enu``'s (any length but 0)."""
+        x, y, z = np.asarray(direction_enu, dtype=float)
+        return cls(math.degrees(math.atan2(x, y)) % 360.0, math.degrees(math.atan2(z, math.hypot(x, y))))
+
 
 def sun_position(when: datetime, latitude: float, longitude: float, altitude_m: float = 0.0,
                  pressure_pa: float = 101325.0, temperature_c: float = 12.0) -> SunPosition:

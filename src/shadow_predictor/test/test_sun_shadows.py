@@ -6,6 +6,7 @@ from datetime import UTC, datetime, timedelta, timezone
 import numpy as np
 import pytest
 
+from glintguard_common.geodesy import GeoPoint
 from glintguard_common.river import River
 from shadow_predictor.dem import jacksboro_dem
 from shadow_predictor.raster import Raster
@@ -17,6 +18,7 @@ from shadow_predictor.shadows import (
     shadows_on_water,
     water_mask,
 )
+from shadow_predictor.site import SunPlace
 from shadow_predictor.sun import SunPosition, sun_position
 
 
@@ -40,6 +42,31 @@ def test_direction_enu():
     np.testing.assert_allclose(SunPosition(90.0, 0.0).direction_enu, [1, 0, 0], atol=1e-12)  # east, horizon
     np.testing.assert_allclose(SunPosition(180.0, 45.0).direction_enu, [0, -math.sqrt(0.5), math.sqrt(0.5)],
                                atol=1e-12)
+
+
+def angle_deg(a: SunPosition, b: SunPosition) -> float:
+    return math.degrees(math.acos(min(1.0, float(a.direction_enu @ b.direction_enu))))
+
+
+@pytest.mark.parametrize("lat, lon, utc", [
+    (30.5, 114.3, "2024-07-15T04:07:31"),   # the paper's river near noon
+    (23.0, 114.3, "2024-06-21T04:22:45"),   # under the tropic at the solstice: the sun passes 0.5° from the zenith
+    (52.4, -1.9, "2024-12-21T08:33:12"),    # a low winter sun
+    (-33.9, 18.4, "2024-03-20T04:10:59"),   # the southern hemisphere, 3° above the horizon
+])
+def test_sun_place_interpolates_within_a_ten_thousandth_of_a_degree_of_pvlib(lat, lon, utc):
+    # the interpolated sun against pvlib itself at the same instant, across the minute it falls in
+    place = SunPlace(GeoPoint(lat, lon, 10.0))
+    start = datetime.fromisoformat(utc).replace(tzinfo=UTC)
+    for k in range(0, 120, 7):
+        when = start + timedelta(seconds=k + 0.37)
+        assert angle_deg(place.sun(when), sun_position(when, lat, lon, 10.0)) < 1e-4
+
+
+def test_toward_inverts_direction_enu():
+    for az, el in ((0.0, 10.0), (90.0, 45.0), (200.0, 80.0), (359.0, 1.0)):
+        back = SunPosition.toward(3.0 * SunPosition(az, el).direction_enu)
+        assert (back.azimuth_deg, back.elevation_deg) == (pytest.approx(az, abs=1e-9), pytest.approx(el, abs=1e-9))
 
 
 @pytest.mark.parametrize("elevation", [20.0, 35.0, 60.0])

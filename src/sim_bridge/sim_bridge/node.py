@@ -22,7 +22,6 @@ import time
 import rclpy
 import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy import qos
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
@@ -40,21 +39,15 @@ class BridgeNode(Node):
                                           IntegerRange, rclpy.Parameter.Type)
         self.t0 = time.monotonic()
         self.runtime = BridgeRuntime(self.config, log=self.get_logger().info)  # opens the socket, no I/O wait
-        self.odom = self.create_publisher(rc.rclpy_types(topics.ODOM.msgtype), topics.ODOM.name,
-                                          node_params.qos_profile(topics.ODOM.qos, qos))
-        self.fix = self.create_publisher(rc.rclpy_types(topics.FIX.msgtype), topics.FIX.name,
-                                         node_params.qos_profile(topics.FIX.qos, qos))
-        self.tf, tf_static = (self.create_publisher(rc.rclpy_types(t.msgtype), t.name,
-                                                    node_params.qos_profile(t.qos, qos))
-                              for t in (topics.TF, topics.TF_STATIC))
+        self.odom = node_params.publisher(self, topics.ODOM, rclpy)
+        self.fix = node_params.publisher(self, topics.FIX, rclpy)
+        self.tf, tf_static = (node_params.publisher(self, t, rclpy) for t in (topics.TF, topics.TF_STATIC))
         mount = ri.camera_mount_transform(self.get_clock().now().nanoseconds * 1e-9, self.config.camera_tilt_rad,
                                           rc.rclpy_types)
         tf_static.publish(rc.tf_message([mount], rc.rclpy_types))
         self.last_fix_time = -math.inf  # the telemetry's before its first real fix: nothing is published
-        self.diag = self.create_publisher(rc.rclpy_types(topics.DIAGNOSTICS.msgtype), topics.DIAGNOSTICS.name,
-                                          node_params.qos_profile(topics.DIAGNOSTICS.qos, qos))
-        self.create_subscription(rc.rclpy_types(topics.SETPOINT.msgtype), topics.SETPOINT.name, self.on_setpoint,
-                                 node_params.qos_profile(topics.SETPOINT.qos, qos))
+        self.diag = node_params.publisher(self, topics.DIAGNOSTICS, rclpy)
+        node_params.subscription(self, topics.SETPOINT, self.on_setpoint, rclpy)
         self.last_position_time: float | None = None
         self.last_phase = ""
         steady = Clock(clock_type=ClockType.STEADY_TIME)

@@ -30,7 +30,7 @@ class BridgeNodeConfig:
     component_id: int = 191  # MAV_COMP_ID_ONBOARD_COMPUTER
     key_file: str = ""  # MAVLink 2 signing key (64 hex digits); "" = no signing
     allow_unsigned: bool = False
-    loop_hz: float = 100.0  # how often the link is read and the core stepped
+    loop_hz: float = 40.0  # how often the link is read and the core stepped: twice the telemetry and stream rates
     map_origin: tuple[float, float] = (0.0, 0.0)  # map position of the vehicle's home (map = local + origin)
     mission_file: str = ""  # a geographic mission (with a ``site``) is placed by the autopilot's GPS origin instead
     max_mission_distance_m: float = 1000.0  # ... and refused when the vehicle is farther than this from its start
