@@ -352,3 +352,23 @@ def test_sigint_shuts_the_node_down_cleanly(running):
     _, proc, _, _, _ = running
     assert proc.interrupt(10.0) == 0, proc.log()[-2000:]
     assert "Traceback" not in proc.log()
+
+
+
+def test_the_suites_endpoints_carry_no_qos_event_handlers(driver):
+    # rclpy gives each publisher and subscription two QoS event handlers (incompatible QoS, incompatible
+    # type) unless told otherwise; node_params' endpoints have none: only /parameter_events' publisher
+    # (rclpy's own) keeps its two
+    from rclpy.event_handler import EventHandler
+    from rclpy.node import Node
+
+    node = Node("glintguard_event_probe")
+    try:
+        before = sum(isinstance(w, EventHandler) for w in node.waitables)
+        node.create_publisher(rc.rclpy_types(topics.STATUS.msgtype), "plain_status", 1)
+        assert sum(isinstance(w, EventHandler) for w in node.waitables) == before + 2  # rclpy's default
+        node_params.publisher(node, topics.SETPOINT, rclpy)
+        node_params.subscription(node, topics.ODOM, lambda msg: None, rclpy)
+        assert sum(isinstance(w, EventHandler) for w in node.waitables) == before + 2
+    finally:
+        node.destroy_node()
