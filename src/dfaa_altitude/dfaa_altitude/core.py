@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 from dfaa_altitude.guidance import AltitudeGuidance, DfaaConfig
 from dfaa_altitude.width import InvalidMask, WidthConfig, WidthResult, effective_width
@@ -80,6 +81,9 @@ class DfaaCore:
 class DfaaNodeConfig:
     """The DFAA node's parameters (glintguard_bringup/config/dfaa_altitude.yaml)."""
 
+    # what may change in flight (the guidance's tuning, the look-ahead); the rest is flight-critical
+    DYNAMIC: ClassVar[tuple[str, ...]] = ("core.guidance.threshold_m", "core.guidance.hysteresis_m",
+                                          "core.guidance.release_delay_s", "core.guidance.fill", "core.width.")
     mission_file: str = ""  # mission JSON with the river
     camera: str = "paper"  # a glintguard_common.camera preset
     rate_hz: float = 10.0

@@ -15,15 +15,12 @@ from dfaa_altitude.kernel import warm_up
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 
-DYNAMIC = ("core.guidance.threshold_m", "core.guidance.hysteresis_m", "core.guidance.release_delay_s",
-           "core.guidance.fill", "core.width.")
-
 
 class DfaaNode(Node):
     def __init__(self) -> None:
         super().__init__("dfaa_altitude")
         self.config = node_params.declare(self, DfaaNodeConfig(), ParameterDescriptor, FloatingPointRange,
-                                          IntegerRange, rclpy.Parameter.Type, DYNAMIC)
+                                          IntegerRange, rclpy.Parameter.Type, DfaaNodeConfig.DYNAMIC)
         self.core = build_dfaa_core(self.config)
         self.pub = node_params.publisher(self, topics.ALTITUDE, rclpy)
         for t, handler in ((topics.ODOM, self.on_odom), (topics.OBSTACLES, self.on_obstacles),
@@ -54,7 +51,8 @@ class DfaaNode(Node):
             self.pub.publish(rc.altitude_to_msg(command, rc.rclpy_types))
 
     def on_parameters(self, params) -> SetParametersResult:
-        config, why = node_params.update(self.config, {p.name: p.value for p in params}, DYNAMIC)
+        config, why = node_params.update(self.config, {p.name: p.value for p in params},
+                                          DfaaNodeConfig.DYNAMIC)
         if config is None:
             return SetParametersResult(successful=False, reason=why)
         self.config = config

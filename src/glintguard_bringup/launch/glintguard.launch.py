@@ -52,8 +52,8 @@ def _time_offset(sun_utc: str) -> float:
 def _refusal(mission_file: str, sun_utc: str, config_dir: str) -> str:
     """Why the survey cannot be flown now (or at ``sun_utc``): night, a sun too low; "" if it can. The
     place is the mission's site, or for a generated mission the predictor's latitude/longitude. Checked
-    in a short-lived process: this one lives as long as the flight, and pvlib with pandas (80 MB) would
-    stay loaded in it for one check."""
+    in a short-lived process: this one lives as long as the flight, and numpy, pyproj and the site's
+    raster would stay loaded in it for one check."""
     when = datetime.now(UTC) + timedelta(seconds=_time_offset(sun_utc))
     run = subprocess.run([sys.executable, "-m", "shadow_predictor.site", mission_file,
                           os.path.join(config_dir, "shadow_predictor.yaml"), when.isoformat()],

@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from dfaa_altitude.core import DfaaNodeConfig
+from glintguard_bringup import parameters_doc
 from glintguard_common import node_params
 from glintguard_common.params import from_params, load_node_params, to_params
 from glintguard_sim.shadow_camera import ShadowCameraConfig
@@ -41,6 +42,23 @@ def test_each_yaml_is_complete_and_loads_into_its_config(node, cls):
     assert not re.search(r"\.inf|\.nan", text, re.I)  # rcl's YAML parser reads plain numbers only
     for spec in node_params.specs(cls()):  # a descriptor range must admit its default, or declaring fails
         assert spec.range is None or spec.range[0] <= spec.default <= spec.range[1], spec
+
+
+def test_parameters_md_is_generated_and_lists_every_parameter_of_every_node():
+    docs = (SRC.parent / "docs" / "parameters.md").read_text()
+    assert docs == parameters_doc.markdown(), "docs/parameters.md is stale: run make docs"
+    assert set(parameters_doc.CONFIGS) == set(CONFIGS)  # every node of the suite
+    for node in CONFIGS:  # each YAML's names (written by hand, loaded by the nodes) under that node's heading
+        part = docs.split(f"\n## {node}\n")[1].split("\n## ")[0]
+        listed = set(re.findall(r"^\| `([^`]+)` \|", part, re.M))
+        assert listed == set(load_node_params(BRINGUP / "config" / f"{node}.yaml", node)), node
+
+
+def test_in_flight_changes_are_the_dynamic_prefixes_and_nothing_else():
+    part = (SRC.parent / "docs" / "parameters.md").read_text().split("\n## ifds_planner\n")[1].split("\n## ")[0]
+    in_flight = set(re.findall(r"^\| `([^`]+)` \|[^\n]*\| in flight \|", part, re.M))
+    assert in_flight and all(n.startswith("mpc.") for n in in_flight)
+    assert in_flight == {n for n in to_params(PlannerNodeConfig()) if n.startswith("mpc.")}
 
 
 def test_the_camera_mount_is_one_value_in_every_yaml():

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import ClassVar
 
 import numpy as np
 
@@ -152,6 +153,7 @@ class PlannerCore:
 class PlannerNodeConfig:
     """The planner node's parameters (glintguard_bringup/config/ifds_planner.yaml)."""
 
+    DYNAMIC: ClassVar[tuple[str, ...]] = ("mpc.",)  # tuning may change in flight; the rest is flight-critical
     mission_file: str = ""  # mission JSON with the river (``glintguard scenario`` writes one)
     survey_altitude: float = 100.0
     rate_hz: float = 10.0

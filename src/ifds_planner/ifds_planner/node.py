@@ -15,8 +15,6 @@ from glintguard_common import ros_convert as rc
 from ifds_planner.compiled import warm_up
 from ifds_planner.core import PlannerNodeConfig, build_planner_core
 
-DYNAMIC = ("mpc.",)  # tuning; everything else is flight-critical and read-only
-
 
 class PlannerNode(Node):
     def __init__(self, warm_up_s: float | None = None) -> None:
@@ -24,7 +22,7 @@ class PlannerNode(Node):
         if warm_up_s is not None:
             self.get_logger().info(f"compiled MPC cycle loaded and run in {warm_up_s:.2f} s, before the first cycle")
         self.config = node_params.declare(self, PlannerNodeConfig(), ParameterDescriptor, FloatingPointRange,
-                                          IntegerRange, rclpy.Parameter.Type, DYNAMIC)
+                                          IntegerRange, rclpy.Parameter.Type, PlannerNodeConfig.DYNAMIC)
         self.core = build_planner_core(self.config, log=self.get_logger().info)
         self.pubs = {t.name: node_params.publisher(self, t, rclpy)
                      for t in (topics.SETPOINT, topics.PATH, topics.STATUS)}
@@ -69,7 +67,8 @@ class PlannerNode(Node):
         self.pubs[topics.STATUS.name].publish(rc.status_to_msg(result.status, now, rc.rclpy_types, inputs))
 
     def on_parameters(self, params) -> SetParametersResult:
-        config, why = node_params.update(self.config, {p.name: p.value for p in params}, DYNAMIC)
+        config, why = node_params.update(self.config, {p.name: p.value for p in params},
+                                          PlannerNodeConfig.DYNAMIC)
         if config is None:
             return SetParametersResult(successful=False, reason=why)
         self.config = config

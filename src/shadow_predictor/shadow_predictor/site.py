@@ -54,7 +54,7 @@ class SunPlace:
 
     def sun(self, when: datetime) -> SunPosition:
         """The sun at ``when``: its direction interpolated between pvlib's at the whole minutes around
-        it, then normalised. The nodes ask at 10 Hz and one pvlib evaluation costs about 6 ms; the sun
+        it, then normalised. The nodes ask at 10 Hz and one SPA evaluation costs about 4 ms; the sun
         turns 0.25° a minute along a smooth arc, so the chord is within 1e-4° of it (the azimuth is
         not interpolated itself: near the zenith it can swing fast)."""
         if when.tzinfo is None:

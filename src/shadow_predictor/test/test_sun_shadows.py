@@ -1,6 +1,8 @@
 """Sun position against the SPA reference, cast and cloud shadows against geometry."""
 
 import math
+import subprocess
+import sys
 from datetime import UTC, datetime, timedelta, timezone
 
 import numpy as np
@@ -29,6 +31,27 @@ def test_spa_reference_example():
     sun = sun_position(when, 39.742476, -105.1786, altitude_m=1830.14, pressure_pa=82000.0, temperature_c=11.0)
     assert 90.0 - sun.elevation_deg == pytest.approx(50.11162, abs=1e-4)
     assert sun.azimuth_deg == pytest.approx(194.34024, abs=1e-4)
+
+
+@pytest.mark.parametrize("lat, lon, utc", [(30.5, 114.3, "2024-07-15T04:00:00"), (-45.0, -170.0, "2025-01-03T23:59:59"),
+                                            (64.1, -21.9, "2024-12-21T13:30:00")])
+def test_the_spa_module_alone_gives_pvlibs_spa_python(lat, lon, utc):
+    import pandas as pd
+    import pvlib
+
+    when = datetime.fromisoformat(utc).replace(tzinfo=UTC)
+    ref = pvlib.solarposition.spa_python(pd.DatetimeIndex([when]), lat, lon, altitude=25.0)
+    sun = sun_position(when, lat, lon, 25.0)
+    assert sun.elevation_deg == pytest.approx(float(ref["apparent_elevation"].iloc[0]), abs=1e-9)
+    assert sun.azimuth_deg == pytest.approx(float(ref["azimuth"].iloc[0]), abs=1e-9)
+
+
+def test_the_sun_is_computed_without_pvlibs_package_and_pandas():
+    code = ("import sys; from datetime import datetime, UTC; from shadow_predictor.sun import sun_position; "
+            "sun_position(datetime(2024, 7, 15, 4, tzinfo=UTC), 30.5, 114.3); "
+            "print(sorted({'pandas', 'pvlib'} & {m.split('.')[0] for m in sys.modules}))")
+    assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          check=True).stdout.strip() == "[]"
 
 
 def test_sun_rejects_naive_time_and_bad_place():
