@@ -1,4 +1,4 @@
-"""Terrain shadows on a real DEM against the brute-force ray march: the table in docs/results.md.
+"""Terrain shadows on a real DEM against the brute-force ray march: the table in docs/history/results-2026-12.md.
 
     .venv/bin/python bench/report_shadow_iou.py [PER_CELL]
 

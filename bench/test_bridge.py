@@ -13,7 +13,7 @@ from sim_bridge.loopback import Pair
 from sim_bridge.vehicle_sim import VehicleConfig
 
 
-def test_setpoint_to_mavlink_bytes(benchmark):
+def test_setpoint_to_mavlink_bytes(benchmark, target):
     pair = Pair("px4", BridgeConfig(allow_arming=True, takeoff_altitude_m=20.0), VehicleConfig(boot_s=2.0), [])
     while pair.bridge.phase.value != "commanding":
         pair.run(0.1)
@@ -26,7 +26,8 @@ def test_setpoint_to_mavlink_bytes(benchmark):
         bridge.step(clock[0])
         return len(pair.up.buffer) - before
 
-    assert benchmark(one) > 0
+    assert benchmark(one) > 0  # bytes went out on every call
+    target(2e-3)
 
 
 def test_sustained_50_hz_streaming_for_60_s(benchmark, tmp_path):

@@ -14,7 +14,7 @@ from glintguard_sim.scenario import generate
 
 
 @pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])
-def test_dfaa_cycle_narrow_channel(benchmark, compiled):
+def test_dfaa_cycle_narrow_channel(benchmark, target, compiled):
     """One DfaaCore tick (W_eff over 200 m ahead, 21 cross-sections, 22 bank shadows + the law)."""
     warm_up()
     scenario = generate("narrow", 0)
@@ -24,3 +24,5 @@ def test_dfaa_cycle_narrow_channel(benchmark, compiled):
     core.on_state(UAVState(0.0, np.append(scenario.river.point_at(250.0), 100.0)))
     cmd = benchmark(core.tick, 0.0)
     assert cmd.active and 20.0 <= cmd.effective_width_m <= 28.0
+    if compiled:
+        target(0.5e-3)

@@ -31,25 +31,28 @@ def setup(horizon: int, k: int, compiled: bool = True):
     return planner, state, arrays
 
 
+TARGETS_S = {(20, 8): 1e-3, (20, 0): 0.3e-3}  # compiled; the other cases show the scaling
 CASES = [(20, 8), (20, 0)] + [(n, 8) for n in (5, 10, 30)] + [(20, k) for k in (1, 4)]
 
 
 @pytest.mark.parametrize("backend", ["compiled", "numpy"])
 @pytest.mark.parametrize("horizon,k", CASES)
-def test_mpc_step(benchmark, horizon, k, backend):
+def test_mpc_step(benchmark, target, horizon, k, backend):
     planner, state, obs = setup(horizon, max(k, 1), backend == "compiled")
     if k == 0:
         obs = obs.subset(np.zeros(0, dtype=int))
     benchmark.extra_info["candidates"] = planner.plan(state, obs).status.candidates  # also the warm-up
     result = benchmark(planner.plan, state, obs)
     assert np.all(np.isfinite(result.setpoint.velocity))
+    if backend == "compiled" and (horizon, k) in TARGETS_S:
+        target(TARGETS_S[horizon, k])
 
 
 def test_first_compiled_cycle(benchmark):
     """What the first cycles of a fresh process cost (the kernel loaded from numba's on-disk cache, two
     cycles run): ``warm_up`` in a new interpreter, its own timing in extra_info (the benchmark's time
-    includes the interpreter's start and the imports)."""
-    code = "from ifds_planner.compiled import warm_up; print(warm_up())"
+    includes the interpreter's start and the imports). Target: ≤ 5 s, inside the launch's first-setpoint time."""
+    code = "from ifds_planner.warm import warm_up; print(warm_up())"
     seconds = []
 
     def fresh() -> None:
@@ -58,10 +61,10 @@ def test_first_compiled_cycle(benchmark):
 
     benchmark.pedantic(fresh, rounds=3, iterations=1)
     benchmark.extra_info["warm_up_s"] = seconds
-    assert max(seconds) < 60.0
+    assert max(seconds) <= 5.0, seconds
 
 
-def test_escape_step(benchmark):
+def test_escape_step(benchmark, target):
     """One cycle of the escape manoeuvre alone (64 commands × 50 steps, 8 obstacles; numpy): what a
     fallback cycle adds to the MPC's. Target ≤ 10 ms, a tenth of the 10 Hz period."""
     from ifds_planner.escape import Escape
@@ -70,3 +73,4 @@ def test_escape_step(benchmark):
     escape = Escape(FlightEnvelope())
     velocity, _ = benchmark(escape.plan, state, obs, np.array([10.0, 0.0, 0.0]))
     assert np.all(np.isfinite(velocity))
+    target(10e-3)

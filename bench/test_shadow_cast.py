@@ -1,4 +1,5 @@
-"""DSM shadow casting speed (issue 12 target: 1000 × 1000 raster ≤ 0.5 s), mask → ellipses, the EKF cycle."""
+"""DSM shadow casting (target: 1000 × 1000 raster ≤ 0.5 s), mask → ellipses (≤ 100 ms for 1000 × 1000, the
+10 Hz period), the EKF cycle (≤ 2 ms with 50 tracks)."""
 
 import copy
 
@@ -9,7 +10,7 @@ from shadow_predictor.shadows import cast_shadows
 from shadow_predictor.sun import SunPosition
 
 
-def test_cast_shadows_real_terrain_1000x1000(benchmark):
+def test_cast_shadows_real_terrain_1000x1000(benchmark, target):
     """The USGS Jacksboro DEM (shadow_predictor.dem) resampled bilinearly to 1000 × 1000 cells of 30 m,
     at a low sun (10°: rays reach 4.8 km, 160 cells)."""
     from scipy.ndimage import zoom
@@ -21,9 +22,10 @@ def test_cast_shadows_real_terrain_1000x1000(benchmark):
     dsm = Raster(z, (0.0, 0.0), dem.cell * (dem.shape[1] - 1) / 999)
     field = benchmark(cast_shadows, dsm, SunPosition(300.0, 10.0))
     assert 0.1 < field.mask.data.mean() < 0.6
+    target(0.5)
 
 
-def test_cast_shadows_1000x1000(benchmark):
+def test_cast_shadows_1000x1000(benchmark, target):
     rng = np.random.default_rng(0)
     z = np.zeros((1000, 1000))
     z[:, :150] = rng.uniform(5.0, 25.0, (1000, 150))  # trees and buildings on the west bank
@@ -31,9 +33,10 @@ def test_cast_shadows_1000x1000(benchmark):
     dsm = Raster(z, (0.0, 0.0), 0.5)
     field = benchmark(cast_shadows, dsm, SunPosition(235.0, 25.0))
     assert field.mask.data[:, 150:850].any()
+    target(0.5)
 
 
-def test_mask_to_ellipsoids_1000x1000(benchmark):
+def test_mask_to_ellipsoids_1000x1000(benchmark, target):
     from shadow_predictor.ellipsoids import extract_obstacles
 
     grid = Raster(np.zeros((1000, 1000)), (0.0, 0.0), 0.5)
@@ -48,9 +51,10 @@ def test_mask_to_ellipsoids_1000x1000(benchmark):
         mask |= (u / a) ** 2 + (v / b) ** 2 <= 1
     obstacles = benchmark(extract_obstacles, grid.like(mask))
     assert len(obstacles) >= 6
+    target(0.1)
 
 
-def test_ekf_cycle_50_tracks(benchmark):
+def test_ekf_cycle_50_tracks(benchmark, target):
     """One tracker cycle (predict, gate, assign, update) with 50 confirmed tracks (target ≤ 2 ms)."""
     from glintguard_common.superellipsoid import SuperEllipsoid
     from shadow_predictor.tracking import ShadowTracker
@@ -69,3 +73,4 @@ def test_ekf_cycle_50_tracks(benchmark):
     confirmed = benchmark.pedantic(lambda t: t.step(dets), setup=lambda: ((copy.deepcopy(tracker),), {}),
                                    rounds=200)
     assert len(confirmed) == 50 and len(tracker.tracks) == 50
+    target(2e-3)

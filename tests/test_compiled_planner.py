@@ -19,6 +19,7 @@ from glintguard_common.state import AltitudeCommand, FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
 from glintguard_sim.closed_loop import SimConfig, run_episode
 from glintguard_sim.scenario import generate
+from ifds_planner import kernel
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.reference import CenterlineField
 
@@ -33,7 +34,8 @@ def _pair(field, envelope, config):
 def _assert_same_cycle(compiled, reference, state, obstacles, altitude):
     obs = reference._in_range(state.position, obstacles)
     params = reference.candidates(state, obs)
-    a = compiled.evaluate(state, obs, params, altitude)
+    a = compiled._kernel.evaluate(state, obs, params, altitude)
+    assert a is not None, "the kernel declined the problem: the planner would fall back to numpy"
     b = reference.evaluate(state, obs, params, altitude)
     finite = np.isfinite(b.cost)
     np.testing.assert_array_equal(np.isfinite(a.cost), finite)
@@ -80,6 +82,7 @@ def test_the_compiled_cycle_equals_the_reference_on_a_recorded_flight(recorded):
         for planner in (compiled, reference):
             planner._sides, planner._last = dict(sides), None if last is None else last.copy()
         _assert_same_cycle(compiled, reference, state, obstacles, altitude)
+    assert kernel.rollout_score.signatures, "the kernel ran as Python, not compiled by numba"
 
 
 def _random_problem(rng: np.random.Generator):

@@ -152,24 +152,24 @@ class River:
         if len(flat) == 1 and (near is not None or m > WHOLE_SEARCH_VERTICES):  # one point (a vehicle)
             hint = -1 if near is None else int(np.reshape(near, -1)[0])
             seg, along, ex, ey = _project_one(float(flat[0, 0]), float(flat[0, 1]), hint, self.centerline,
-                                              self._unit_tangents, self._segment_lengths)
-            tx, ty = self._unit_tangents[seg]
+                                              self.unit_tangents, self.segment_lengths)
+            tx, ty = self.unit_tangents[seg]
             s = self.arc_length[seg] + along
             return Projection(np.reshape(s, shape), np.reshape(tx * ey - ty * ex, shape),
-                              np.reshape(self._unit_tangents[seg], shape + (2,)),
+                              np.reshape(self.unit_tangents[seg], shape + (2,)),
                               np.reshape(self.half_width_at(s), shape), np.reshape(seg, shape))
         if near is not None:  # a point moves less than a segment: the hinted one and its neighbours
             lo = np.clip(np.reshape(near, (-1, 1)) + _NEAR, 0, m - 2)
-            a, t, seg_len = self.centerline[lo], self._unit_tangents[lo], self._segment_lengths[lo]
+            a, t, seg_len = self.centerline[lo], self.unit_tangents[lo], self.segment_lengths[lo]
         elif m <= WHOLE_SEARCH_VERTICES:  # short polylines (windows): every segment at once
             a = self.centerline[None, :-1]  # (1, S, 2)
-            t = self._unit_tangents[None]
-            seg_len = self._segment_lengths[None]
+            t = self.unit_tangents[None]
+            seg_len = self.segment_lengths[None]
             lo = None
         else:  # the two segments at the nearest vertex
             idx = self._tree.query(flat)[1]
             lo = np.stack((np.clip(idx - 1, 0, m - 2), np.clip(idx, 0, m - 2)), axis=1)
-            a, t, seg_len = self.centerline[lo], self._unit_tangents[lo], self._segment_lengths[lo]
+            a, t, seg_len = self.centerline[lo], self.unit_tangents[lo], self.segment_lengths[lo]
         rel = flat[:, None, :] - a
         along = np.clip(rel[..., 0] * t[..., 0] + rel[..., 1] * t[..., 1], 0.0, seg_len)
         ex = rel[..., 0] - along * t[..., 0]
@@ -180,19 +180,19 @@ class River:
         best = np.argmax(d2 <= d2.min(axis=1, keepdims=True) + TIE_M2, axis=1)
         rows = np.arange(len(flat))
         seg = best if lo is None else lo[rows, best]
-        tb = self._unit_tangents[seg]
+        tb = self.unit_tangents[seg]
         lat = tb[:, 0] * ey[rows, best] - tb[:, 1] * ex[rows, best]
         s = self.arc_length[seg] + along[rows, best]
         return Projection(s.reshape(shape), lat.reshape(shape), tb.reshape(shape + (2,)),
                           self.half_width_at(s).reshape(shape), seg.reshape(shape))
 
     @cached_property
-    def _segment_lengths(self) -> np.ndarray:
+    def segment_lengths(self) -> np.ndarray:
         return np.linalg.norm(np.diff(self.centerline, axis=0), axis=1)
 
     @cached_property
-    def _unit_tangents(self) -> np.ndarray:
-        return np.diff(self.centerline, axis=0) / self._segment_lengths[:, None]
+    def unit_tangents(self) -> np.ndarray:
+        return np.diff(self.centerline, axis=0) / self.segment_lengths[:, None]
 
     def contains(self, points: np.ndarray) -> np.ndarray:
         """True where the point lies over water (|lateral| ≤ half-width)."""

@@ -43,11 +43,11 @@ from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import KINDS, Scenario
 from glintguard_sim.vehicle import CalibratedVehicle, PointMassVehicle
 from ifds_planner.baselines import IFDSConfig, PIDConfig, PidPlanner, ifds_only_planner
-from ifds_planner.compiled import warm_up
 from ifds_planner.core import CoreConfig, PlannerCore
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.plan import Planner
 from ifds_planner.reference import CenterlineField
+from ifds_planner.warm import warm_up
 from shadow_predictor.sun import SunPosition
 from shadow_predictor.tracking import ShadowTracker, TrackerConfig
 

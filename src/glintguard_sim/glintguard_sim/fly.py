@@ -56,9 +56,9 @@ from glintguard_sim.closed_loop import PREDICTOR_EVERY, Episode, SimConfig, make
 from glintguard_sim.mission import flight_map, legs
 from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import Scenario
-from ifds_planner.compiled import warm_up
 from ifds_planner.core import PlannerCore
 from ifds_planner.legs import ARRIVAL_M, LegPlanner
+from ifds_planner.warm import warm_up
 from shadow_predictor.site import parse_when
 from sim_bridge.bridge import BridgeConfig, BridgeCore, Phase
 from sim_bridge.params import speed_limits

@@ -36,18 +36,18 @@ the report uses and where they come from):
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 from scipy.ndimage import gaussian_filter, shift
 
+from glintguard_common.camera import Camera
 from glintguard_common.pinhole import Pinhole, cos4_falloff, water_points
 from glintguard_common.vignetting import RadialVignetting
+from glintguard_sim.scenario import Scenario
 from shadow_predictor.glint import GLINT_MODERATE, glint_radiance
+from shadow_predictor.raster import Raster
 from shadow_predictor.sun import SunPosition
-
-if TYPE_CHECKING:  # the shadow camera's configuration holds a RenderConfig
-    from glintguard_sim.shadow_camera import ShadowCamera
 
 BANDS_NM = (550.0, 660.0, 735.0, 790.0)  # green, red, red edge, near infrared
 WATER_R = np.array([0.035, 0.020, 0.010, 0.006])  # turbid river water
@@ -96,11 +96,40 @@ class RenderedFrame:
     exposure: float  # relative to the calibration's, as the image's metadata records it
 
 
+class MountConfig(Protocol):
+    """The camera mount's configuration the renderer reads (``ShadowCameraConfig``'s)."""
+
+    @property
+    def render(self) -> RenderConfig: ...
+
+    @property
+    def tilt_rad(self) -> float: ...
+
+
+class ShadowCameraRig(Protocol):
+    """What the renderer reads of the shadow camera (``glintguard_sim.shadow_camera.ShadowCamera``): the
+    camera model and mount, the scenario, and the ellipsoid truth where the scenario has no world raster."""
+
+    @property
+    def camera(self) -> Camera: ...
+
+    @property
+    def config(self) -> MountConfig: ...
+
+    @property
+    def scenario(self) -> Scenario: ...
+
+    @property
+    def grid(self) -> Raster: ...
+
+    def truth(self, xy: np.ndarray, t: float) -> np.ndarray: ...
+
+
 class ImageRenderer:
     """Frames of the shadow camera's scenario, through its camera binned by ``render.downsample``,
     mounted at its tilt (``ShadowCameraConfig.render``)."""
 
-    def __init__(self, camera: ShadowCamera) -> None:
+    def __init__(self, camera: ShadowCameraRig) -> None:
         self.camera = camera
         self.config = camera.config.render
         self.pinhole = Pinhole.from_camera(camera.camera, self.config.downsample)

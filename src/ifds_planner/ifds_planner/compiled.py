@@ -6,7 +6,6 @@
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -81,6 +80,14 @@ class Evaluation:
     positions: np.ndarray  # (C, N+1, 3)
     velocities: np.ndarray  # (C, N+1, 3)
 
+    @classmethod
+    def of(cls, cost: np.ndarray, gammas_low: np.ndarray, n_obstacles: int, gamma_now: np.ndarray,
+           positions: np.ndarray, velocities: np.ndarray) -> Evaluation:
+        """The evaluation with min Γ = 0 for every candidate when no obstacle is modulated (no clearance
+        to rank them by: the fallback's choice is the first in grid order)."""
+        low = gammas_low if n_obstacles else np.zeros(len(cost))
+        return cls(cost, low, gamma_now, positions, velocities)
+
 
 def _floats(cls, **values):
     """A kernel parameter tuple with every float field a float (a stable numba type: no recompiling)."""
@@ -100,15 +107,15 @@ def field_params(field: CenterlineField, altitude: Altitude) -> FieldParams:
     return _floats(
         FieldParams, speed=field.speed, approach_angle=field.approach_angle,
         lateral_scale=field.lateral_scale, has_goal=field.goal is not None, goal_x=goal[0], goal_y=goal[1],
-        goal_s=field._goal_s if field.goal is not None else 0.0, goal_capture_m=field.goal_capture_m,
+        goal_s=field.goal_s if field.goal is not None else 0.0, goal_capture_m=field.goal_capture_m,
         vertical_mode=int(dfaa), z_ref=field.altitude if altitude is None or dfaa else altitude, k_z=field.k_z,
         max_climb=field.max_climb, k_h=altitude.k_h if dfaa else 0.0,
         target_altitude=altitude.target_altitude if dfaa else 0.0, max_rate=altitude.max_rate if dfaa else 0.0)
 
 
 def river_arrays(river: River) -> tuple[np.ndarray, ...]:
-    tangents = river._unit_tangents
-    return (river.centerline, tangents, river._segment_lengths, river.arc_length, river.half_width,
+    tangents = river.unit_tangents
+    return (river.centerline, tangents, river.segment_lengths, river.arc_length, river.half_width,
             arctan2(tangents[:, 1], tangents[:, 0]))
 
 
@@ -124,7 +131,7 @@ class CompiledCycle:
         self.planner = planner
         cfg, env = planner.config, planner.envelope
         self.envelope = envelope_params(env)
-        terminal = planner.critics[4][1]
+        terminal = planner.terminal_critic
         self.critics = _floats(
             CriticParams, horizon=cfg.horizon, w_tracking=cfg.w_tracking, w_obstacle=cfg.w_obstacle,
             w_smooth=cfg.w_smooth, w_terminal=cfg.w_terminal, gamma_safe=cfg.gamma_safe,
@@ -133,7 +140,7 @@ class CompiledCycle:
             w_lookahead=cfg.w_lookahead, w_switch=cfg.w_switch,
             bank_margin=cfg.bank_margin_m if cfg.bank_constraint else -1.0)
         self.look_d = np.array(cfg.lookahead_m, dtype=float)
-        self.window_half_length = float(cfg.horizon * env.max_speed * env.dt + 30.0)  # as rollout's
+        self.window_half_length = planner.window_half_length
         field = planner.field
         self.river = river_arrays(field.river) if isinstance(field, CenterlineField) else None
 
@@ -147,27 +154,4 @@ class CompiledCycle:
             np.ascontiguousarray(params["theta"], dtype=float), params["switches"].astype(float),
             obstacle_arrays(obs), self.look_d, self.river, self.window_half_length,
             field_params(self.planner.field, altitude), self.envelope, self.critics)
-        return Evaluation(cost, low if len(obs) else np.zeros(len(cost)), gamma_now, positions, velocities)
-
-
-_WARM: list[float] = []  # the first warm-up's seconds, once per process
-
-
-def warm_up() -> float:
-    """Compile (or load from numba's cache) the kernel and run two cycles, before a flight's first cycle;
-    the seconds it took, the first time in this process (later calls return that at once)."""
-    from glintguard_common.superellipsoid import SuperEllipsoid
-    from ifds_planner.mpc import IfdsMpcPlanner
-
-    if _WARM:
-        return _WARM[0]
-    t0 = time.perf_counter()
-    x = np.arange(0.0, 201.0, 10.0)
-    field = CenterlineField(River(np.stack((x, 0 * x), axis=1), np.full(len(x), 40.0)), goal=(200.0, 0.0))
-    planner = IfdsMpcPlanner(field, FlightEnvelope())
-    obs = ObstacleArrays.from_obstacles([SuperEllipsoid(center=[60.0, 5.0, 80.0], semi_axes=[8.0, 6.0, 55.0])])
-    state = UAVState(0.0, [40.0, 0.0, 100.0], [10.0, 0.0, 0.0])
-    planner.plan(state, obs)
-    planner.plan(state, obs, AltitudeCommand(0.0, 60.0, True))
-    _WARM.append(time.perf_counter() - t0)
-    return _WARM[0]
+        return Evaluation.of(cost, low, len(obs), gamma_now, positions, velocities)

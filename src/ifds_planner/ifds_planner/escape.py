@@ -1,15 +1,14 @@
 """The escape manoeuvre: the MPC's fallback for a cycle in which no IFDS candidate is feasible.
 
 Every MPC candidate follows the modulated field forward. When a moving shadow closes the channel,
-none of them is feasible, and flying the best of them on (the old fallback, at half speed) lets
-the shadow catch the UAV (physical seeds 25, 35 and 42, docs/results.md). The escape instead rolls
-out constant velocity commands, ``headings`` directions × ``speeds`` (multiples of V0, capped at
-the top speed), through the MPC's vehicle model (``plan.predicted_step``: turn rate, acceleration,
-flight-path limits, the altitude band) for ``horizon_s``, longer than the MPC's window, against the obstacles'
-predicted motion. A command more than 90° off the current velocity is a reversal: it is flown at the
-crawl speed until the heading has come round, so the UAV brakes along its heading, as a multicopter
-does, instead of swinging out on a V0/ω_max = 20 m radius through whatever lies beside it (image
-seed 18, docs/results.md). Of the commands it picks
+none of them is feasible, and flying the best of them on lets the shadow catch the UAV. The escape
+instead rolls out constant velocity commands, ``headings`` directions × ``speeds`` (multiples of V0,
+capped at the top speed), through the MPC's vehicle model (``plan.predicted_step``: turn rate,
+acceleration, flight-path limits, the altitude band) for ``horizon_s``, longer than the MPC's window,
+against the obstacles' predicted motion. A command more than 90° off the current velocity is a
+reversal: it is flown at the crawl speed until the heading has come round, so the UAV brakes along
+its heading, as a multicopter does, instead of swinging out on a V0/ω_max = 20 m radius through
+whatever lies beside it. Of the commands it picks
 
 1. the largest clearance to the perceived shadows (λ = 1) over the whole rollout, counted up to
    each obstacle's safety margin and in steps of ``clearance_step_m`` (so that every command that
@@ -17,8 +16,8 @@ seed 18, docs/results.md). Of the commands it picks
 2. among those, the least depth inside the perceived shadows, averaged over the rollout: when a
    shadow detected late is already on the UAV, every command shares that least clearance (the
    vehicle cannot leave at once), and this picks the way out that spends the least time inside,
-   not the most progress through it (an average of the clearance itself, tried instead, rewarded
-   crossing a thin shadow to the open water beyond: image seed 34);
+   not the most progress through it (an average of the clearance itself would reward crossing a
+   thin shadow to the open water beyond);
 3. among those (every command that stays out, most of the time), the most progress along the
    reference flow, with ``keep_bonus_m`` for the last cycle's command, so that the escape does not
    flip between equal choices.
@@ -28,16 +27,15 @@ comes first: of the commands that stay over the water (no further beyond that li
 now: ``critics.no_further_out``, the MPC's bank rule) and out of every perceived shadow
 (clearance ≥ 0), the best by the keys above is flown, unless a command over the land keeps
 ``land_gain_m`` more clearance. The perceived shadows are cut to the water, so the most clearance
-always lies over the land, where the escape led the UAV off the water in the narrow channel (the
-ROS narrow flight, docs/results.md); the water strictly first kept dense seed 22 at 1.7 m from a
-shadow beside a bank that offered 3.6 m; a cloud shadow that crosses the whole channel is still
-passed over the land (treating the land as a shadow lost physical seeds 111 and 115).
+always lies over the land; without the water first the escape would lead the UAV off the water in
+a narrow channel, and with the water strictly first (the land as a shadow) a cloud shadow that
+crosses the whole channel could not be passed.
 
 The UAV thus slows in front of a shadow that blocks the way, turns back from one that comes at it,
 and outruns one that overtakes it; the MPC takes over as soon as it has a feasible candidate. The
-slowest command is a crawl, not a stop: a velocity through zero turns its heading at once, and
-stops cost the smoothness S (the heading rate of the velocity) up to 100 each (S 34 instead of 3.8
-over physical seeds 0–49 with a stop among the commands).
+slowest command is a crawl, not a stop: a velocity through zero turns its heading at once, and each
+stop would cost the smoothness S (the heading rate of the velocity) up to 100. The measurements
+behind each rule are in docs/history/results-2026-12.md.
 """
 
 from __future__ import annotations

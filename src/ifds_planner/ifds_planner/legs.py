@@ -13,7 +13,7 @@ flight. Same interface as ``PlannerCore``.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
@@ -23,8 +23,21 @@ from glintguard_common.superellipsoid import ObstacleArrays
 from ifds_planner.mpc import MPCConfig
 from ifds_planner.plan import PlanResult
 
-if TYPE_CHECKING:
-    from ifds_planner.core import PlannerCore
+
+class Leg(Protocol):
+    """What a leg's planner offers: ``ifds_planner.core.PlannerCore``'s interface, which LegPlanner offers too."""
+
+    def on_state(self, state: UAVState) -> None: ...
+
+    def on_obstacles(self, obstacles: ObstacleArrays, stamp: float) -> None: ...
+
+    def on_altitude(self, command: AltitudeCommand | None) -> None: ...
+
+    def input_stamps(self) -> tuple[float, float, float]: ...
+
+    def retune(self, mpc: MPCConfig) -> None: ...
+
+    def tick(self, now: float) -> PlanResult | None: ...
 
 TRANSIT_HALF_WIDTH_M = 25.0
 TRANSIT_SPACING_M = 2.0
@@ -43,11 +56,11 @@ class LegPlanner:
     """The transit core (made on the first state when the vehicle is far from the start), then the survey
     core; each call goes to the leg being flown."""
 
-    def __init__(self, make_core: Callable[[River, tuple[float, float]], PlannerCore], survey: River,
+    def __init__(self, make_core: Callable[[River, tuple[float, float]], Leg], survey: River,
                  goal: tuple[float, float], start_xy: np.ndarray, radius_m: float, log=print) -> None:
         self.make_core, self.start, self.radius, self.log = make_core, np.asarray(start_xy, float), radius_m, log
         self.survey = make_core(survey, goal)
-        self.core: PlannerCore | None = None
+        self.core: Leg | None = None
         self.leg = "waiting"  # until the first state: "transit" or "survey"
         self._obstacles: tuple[ObstacleArrays, float] | None = None
         self._mpc: MPCConfig | None = None  # a retune before the transit core exists applies to it too

@@ -19,21 +19,20 @@ side, away from the obstacle's centre as seen now.
 
 Optionally (``refine_rounds`` > 0, off by default) the grid's winner is refined by the cross-entropy
 method over per-obstacle ρ_k, σ_k and the speed scale (``ifds_planner.refine``). It lowers each cycle's
-cost but not the flown smoothness S (dense seeds 100–109, the 30°/50 m field: S 3.29–3.39 against 3.16
-grid-only, docs/results.md), so the grid alone flies.
+cost but not the flown smoothness S, so the grid alone flies.
 
 Fallback when every candidate is infeasible: the escape manoeuvre (``ifds_planner.escape``):
 constant commands in every direction and from a crawl to the top speed, rolled out for 5 s, the one
 that keeps the most clearance from the predicted shadows and then makes the most progress. It is
-what lets the UAV turn back from, or outrun, a cloud shadow that closes the channel (physical
-family: 98 % instead of 90 %, docs/results.md). With ``escape`` off, the older fallback:
-``fallback_speed_scale`` · V0 (absolute: scaling the current speed instead halved it at every
-fallback cycle and stopped a lagging real vehicle in front of the shadow) along the best-clearance
-heading, the first-step direction of the candidate with the largest min Γ over the window,
-re-chosen every cycle; ``hold_fallback_heading`` holds the heading chosen when that fallback began
-until a feasible candidate exists again (dense, σ = 3 m: mean S 12.8 instead of 51, but success
-86 % instead of 98 %). The reactive IFDS-only baseline keeps that older fallback: the escape is a
-receding-horizon search of its own.
+what lets the UAV turn back from, or outrun, a cloud shadow that closes the channel. With ``escape``
+off, the older fallback: ``fallback_speed_scale`` · V0 (absolute: scaling the current speed would
+halve it at every fallback cycle and stop a lagging real vehicle in front of the shadow) along the
+best-clearance heading, the first-step direction of the candidate with the largest min Γ over the
+window, re-chosen every cycle; ``hold_fallback_heading`` holds the heading chosen when that fallback
+began until a feasible candidate exists again (smoother, but it flies into shadows the re-chosen
+heading avoids). The reactive IFDS-only baseline keeps that older fallback: the escape is a
+receding-horizon search of its own. The measurements behind these choices are in
+docs/history/results-2026-12.md.
 """
 
 from __future__ import annotations
@@ -144,15 +143,16 @@ class IfdsMpcPlanner:
         self.config = config or MPCConfig()
         self.optimise = optimise
         c = self.config
-        self._obstacle_critic = ObstacleCritic(c.gamma_safe)  # also scores the obstacles beyond the K (_checked)
+        self.obstacle_critic = ObstacleCritic(c.gamma_safe)  # also scores the obstacles beyond the K (_checked)
+        self.terminal_critic = TerminalCritic(c.horizon * envelope.cruise_speed * envelope.dt, c.w_progress,
+                                              c.w_lateral, c.w_lookahead, c.w_switch)
         self.critics = [
             (c.w_tracking, TrackingCritic()),
-            (c.w_obstacle, self._obstacle_critic),
+            (c.w_obstacle, self.obstacle_critic),
             (c.w_smooth, SmoothnessCritic(c.mu_heading, c.mu_path_angle, c.squared_smoothness, envelope.dt)),
             (1.0, EnvelopeCritic(envelope.max_turn_rate * envelope.dt, envelope.min_flight_path_angle,
                                  envelope.max_flight_path_angle, envelope.min_altitude, envelope.max_altitude)),
-            (c.w_terminal, TerminalCritic(c.horizon * envelope.cruise_speed * envelope.dt, c.w_progress,
-                                          c.w_lateral, c.w_lookahead, c.w_switch)),
+            (c.w_terminal, self.terminal_critic),
         ]
         if c.bank_constraint:
             self.critics.append((1.0, BankCritic(c.bank_margin_m)))
@@ -201,7 +201,7 @@ class IfdsMpcPlanner:
         centers, axes = others.at(t)
         g = gamma(evaluation.positions[:, 1:], others, center=centers[1:], axes=axes[1:])
         g_now = gamma(state.position, others, center=centers[0], axes=axes[0])
-        extra = self._obstacle_critic.score_gammas(g, g_now)
+        extra = self.obstacle_critic.score_gammas(g, g_now)
         return replace(evaluation, cost=evaluation.cost + self.config.w_obstacle * extra,
                        min_gamma=np.minimum(evaluation.min_gamma, g.min(axis=(1, 2))))
 
@@ -244,6 +244,11 @@ class IfdsMpcPlanner:
         return self.field(state.position[None])[0]
 
     # -- rollout --------------------------------------------------------------------
+    @property
+    def window_half_length(self) -> float:
+        """The river window the rollout projects on: ± the farthest the horizon can fly, and 30 m."""
+        return float(self.config.horizon * self.envelope.max_speed * self.envelope.dt + 30.0)
+
     def rollout(self, state: UAVState, obs: ObstacleArrays, params: dict[str, np.ndarray],
                 altitude: Altitude) -> Rollout:
         env, n = self.envelope, self.config.horizon
@@ -252,7 +257,7 @@ class IfdsMpcPlanner:
         n_cand = len(speed)
         centers, axes = obs.at(dt * np.arange(n + 1))  # (N+1, K, 3)
         s0 = float(self.field.river.project(state.position).s)
-        river = self.field.river.window(s0, n * env.max_speed * dt + 30.0)
+        river = self.field.river.window(s0, self.window_half_length)
         pos = np.empty((n_cand, n + 1, 3))
         vel = np.empty((n_cand, n + 1, 3))
         ref = np.empty((n_cand, n, 3))
@@ -298,8 +303,8 @@ class IfdsMpcPlanner:
             if evaluation is not None:
                 return evaluation
         roll = self.rollout(state, obs, params, altitude)
-        low = roll.gammas.min(axis=(1, 2)) if len(obs) else np.zeros(len(params["speed"]))
-        return Evaluation(self.score(roll), low, roll.gamma_now, roll.positions, roll.velocities)
+        low = roll.gammas.min(axis=(1, 2)) if len(obs) else None
+        return Evaluation.of(self.score(roll), low, len(obs), roll.gamma_now, roll.positions, roll.velocities)
 
     @staticmethod
     def choose(evaluation: Evaluation) -> tuple[int, bool]:

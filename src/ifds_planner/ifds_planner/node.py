@@ -12,8 +12,8 @@ from rclpy.node import Node
 
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
-from ifds_planner.compiled import warm_up
 from ifds_planner.core import PlannerNodeConfig, build_planner_core
+from ifds_planner.warm import warm_up
 
 
 class PlannerNode(Node):

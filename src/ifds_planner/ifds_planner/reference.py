@@ -70,7 +70,7 @@ class CenterlineField:
         return _with_vertical(horiz, p[..., 2], altitude, self.altitude, self.speed, self.k_z, self.max_climb)
 
     @cached_property
-    def _goal_s(self) -> float:
+    def goal_s(self) -> float:
         return float(self.river.project(np.asarray(self.goal, dtype=float)).s)
 
     def toward_goal(self, points: np.ndarray, proj: Projection, horiz: np.ndarray) -> np.ndarray:
@@ -79,7 +79,7 @@ class CenterlineField:
         zone, 1 (straight at the goal) at and beyond its arc length."""
         if self.goal is None:
             return horiz
-        w = np.clip((proj.s - self._goal_s + self.goal_capture_m) / self.goal_capture_m, 0.0, 1.0)[..., None]
+        w = np.clip((proj.s - self.goal_s + self.goal_capture_m) / self.goal_capture_m, 0.0, 1.0)[..., None]
         if not w.any():  # short of the capture zone (most calls, in the MPC's rollouts too): w = 0
             return horiz / np.linalg.norm(horiz, axis=-1, keepdims=True)
         to_goal = np.asarray(self.goal) - points[..., :2]

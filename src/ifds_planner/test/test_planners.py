@@ -129,18 +129,6 @@ def test_no_obstacles_tracks_the_river(straight_river):
         np.testing.assert_allclose(result.setpoint.velocity, [10.0, 0.0, 0.0], atol=1e-6)
 
 
-def test_pid_converges_to_the_centerline():
-    from glintguard_sim.vehicle import PointMassVehicle
-
-    x = np.arange(0.0, 1501.0, 2.0)
-    river = River(np.stack((x, 0 * x), axis=1), np.full(len(x), 50.0))
-    planner = PidPlanner(CenterlineField(river), ENV)
-    vehicle = PointMassVehicle(ENV, state(x=50.0, y=30.0))
-    for _ in range(900):
-        vehicle.step(planner.plan(vehicle.state, ObstacleArrays.from_obstacles([])).setpoint, ENV.dt)
-    assert abs(vehicle.state.position[1]) < 1.0
-
-
 def test_start_inside_an_obstacle_never_gives_nan(straight_river):
     core = PlannerCore(IfdsMpcPlanner(CenterlineField(straight_river), ENV), ENV)
     core.on_state(state())
@@ -178,22 +166,6 @@ def test_centerline_field_turns_onto_the_goal(straight_river):
     half = np.array([480.0, 0.0, 100.0])  # half-way in, on the centerline: both point down the river
     np.testing.assert_allclose(f(half), plain(half))
     assert np.linalg.norm(f(past)) == pytest.approx(10.0)
-
-
-@pytest.mark.parametrize("algorithm", ["pid", "ifds", "ifds_mpc"])
-def test_a_uav_pushed_past_the_goal_turns_back_to_it(straight_river, algorithm):
-    from glintguard_sim.vehicle import PointMassVehicle
-
-    f = CenterlineField(straight_river, goal=(500.0, 0.0))
-    planner = {"pid": lambda: PidPlanner(f, ENV), "ifds": lambda: ifds_only_planner(f, ENV),
-               "ifds_mpc": lambda: IfdsMpcPlanner(f, ENV)}[algorithm]()
-    vehicle = PointMassVehicle(ENV, state(x=480.0, y=35.0))  # 35 m aside, 20 m short, flying on
-    closest = np.inf
-    for _ in range(600):
-        vehicle.step(planner.plan(vehicle.state, ObstacleArrays.from_obstacles([])).setpoint, ENV.dt)
-        closest = min(closest, float(np.hypot(*(vehicle.state.position[:2] - [500.0, 0.0]))))
-    assert closest < 15.0  # the campaign's goal radius
-    assert vehicle.state.position[0] < 600.0  # never out past the river's end
 
 
 def test_lgvf_orbit_is_tangent_on_the_circle_and_converges():

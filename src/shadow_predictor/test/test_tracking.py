@@ -28,16 +28,19 @@ def test_recovers_a_drift_velocity_from_noisy_measurements():
 def test_ids_survive_crossing_blobs():
     tracker = ShadowTracker(TrackerConfig(position_noise_m=0.3))
     rng = np.random.default_rng(1)
-    ids = None
+    seen = []  # (t, {id: sign of its x velocity}) of every frame with both tracks confirmed
     for k in range(60):
         t = 0.1 * k
         a = np.array([0.0 + 3.0 * t, 0.0]) + rng.normal(0, 0.3, 2)
         b = np.array([18.0 - 3.0 * t, 1.0]) + rng.normal(0, 0.3, 2)
         confirmed = tracker.step([blob(*a, a=4.0, b=3.0), blob(*b, a=4.0, b=3.0)])
         if len(confirmed) == 2:
-            by_x_velocity = {t.id: np.sign(t.velocity[0]) for t in confirmed}
-            ids = ids or by_x_velocity
-            assert by_x_velocity == ids  # the rightward track keeps its id after they cross at t = 3 s
+            seen.append((t, {c.id: np.sign(c.velocity[0]) for c in confirmed}))
+    before = [ids for t, ids in seen if t < 2.5]
+    after = [ids for t, ids in seen if t > 3.5]
+    assert before and after  # both tracks held on each side of the crossing at t = 3 s
+    assert sorted(before[-1].values()) == [-1.0, 1.0]  # one moving each way
+    assert all(ids == before[-1] for ids in after)  # each keeps its id (and its direction) through it
 
 
 def test_tracks_are_confirmed_then_deleted():

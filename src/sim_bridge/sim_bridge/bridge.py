@@ -60,13 +60,13 @@ from __future__ import annotations
 
 import math
 from collections import deque
-from dataclasses import dataclass
 
 import numpy as np
 
 from glintguard_common.state import Setpoint
 from sim_bridge.anchor import ORIGIN_MOVED_M, Anchoring, MissionAnchor, moved, place, placed_config, request_origin
 from sim_bridge.bridge_config import ENGAGED, BridgeConfig, BridgeStatus, Phase
+from sim_bridge.commands import CMD_ARM, CMD_MESSAGE_INTERVAL, CMD_SET_MODE, CMD_TAKEOFF, CommandRetry
 from sim_bridge.frames import enu_to_ned, yaw_enu_to_ned
 from sim_bridge.modes import COMMAND_MODE, HOLD_MODE, autopilot_name, mode_request
 from sim_bridge.params import LIMIT_PARAMS, ParamSync
@@ -82,21 +82,6 @@ POSITION_VELOCITY_ACCEL_YAW = 0x0800  # type_mask 2048: ignore only the yaw rate
 MAV_TYPE_GCS, MAV_TYPE_ONBOARD_CONTROLLER = 6, 18
 MAV_AUTOPILOT_INVALID = 8
 MAV_STATE_ACTIVE = 4
-CMD_ARM, CMD_SET_MODE, CMD_TAKEOFF, CMD_MESSAGE_INTERVAL = 400, 176, 22, 511
-ACK_ACCEPTED, ACK_IN_PROGRESS = 0, 5
-ACK_NAMES = {0: "accepted", 1: "temporarily rejected", 2: "denied", 3: "unsupported", 4: "failed",
-             5: "in progress", 6: "cancelled"}
-
-
-@dataclass
-class _Pending:
-    command: int
-    params: tuple[float, ...]
-    repeat_after_accept: bool = True  # False: an accepted command is never sent again (a takeoff)
-    attempts: int = 0
-    next_send: float = -math.inf
-    result: int | None = None
-
 
 class BridgeCore:
     def __init__(self, mav, config: BridgeConfig | None = None, log=print, start: float = 0.0,
@@ -128,7 +113,7 @@ class BridgeCore:
         self.mode_sequence: list[str] = []
         self.rejected = self.clamped = self.sent = 0
         self.sent_log: list | None = None  # a list: every target sent, (t, p ENU, v ENU, a ENU), is appended
-        self._pending: _Pending | None = None
+        self.commands = CommandRetry(self.config.ack_timeout_s, self.config.max_backoff_s)
         self._next_heartbeat = self._next_stream = start
         self._next_interval_request = math.inf
         self._armed_seen = False
@@ -207,15 +192,8 @@ class BridgeCore:
         self.handle(msg, now)
 
     def _on_ack(self, msg, now: float) -> None:
-        p = self._pending
-        if p is None or msg.command != p.command:
-            return
-        p.result = int(msg.result)
-        if p.result in (ACK_ACCEPTED, ACK_IN_PROGRESS):
-            # accepted: its effect shows in the telemetry; ask again only if it has not after a while
-            p.next_send = now + self.config.max_backoff_s if p.repeat_after_accept else math.inf
-        else:
-            why = f"command {p.command} {ACK_NAMES.get(p.result, p.result)}"
+        why = self.commands.on_ack(msg.command, msg.result, now)
+        if why is not None:
             self.reason = f"{why}: {self.statustexts[-1]}" if self.statustexts else why
             self.log(self.reason)
 
@@ -244,7 +222,7 @@ class BridgeCore:
             return
         if ph == Phase.HOLD_MODE:  # ask (a few times) until the hold shows; then it is the pilot's vehicle
             hold = HOLD_MODE[self.autopilot]
-            if t.mode != hold and (self._pending is None or self._pending.attempts < 3):
+            if t.mode != hold and self.commands.attempts() < 3:
                 req = mode_request(self.autopilot, hold)
                 self._command(CMD_SET_MODE, (req.param1, req.param2, req.param3), now)
             return
@@ -385,16 +363,7 @@ class BridgeCore:
 
     # -- helpers ----------------------------------------------------------------------
     def _command(self, command: int, params: tuple[float, ...], now: float, repeat_after_accept: bool = True) -> None:
-        """Send (or re-send, with exponential backoff) a COMMAND_LONG until its effect is seen."""
-        p = self._pending
-        if p is None or p.command != command:
-            p = self._pending = _Pending(command, params, repeat_after_accept)
-        if now < p.next_send:
-            return
-        full = (tuple(params) + (0.0,) * 7)[:7]
-        self.mav.command_long_send(*self.target, command, min(p.attempts, 255), *full)
-        p.attempts += 1
-        p.next_send = now + min(self.config.ack_timeout_s * 2 ** (p.attempts - 1), self.config.max_backoff_s)
+        self.commands.send(self.mav, self.target, command, params, now, repeat_after_accept)
 
     def _request_telemetry(self, now: float) -> None:
         for msg_id, rate in TELEMETRY_RATES.values():
@@ -409,7 +378,8 @@ class BridgeCore:
             self.engaged_at = now
         if phase == Phase.FAILED:
             self.reason = why
-        self.phase, self.phase_since, self._pending = phase, now, None
+        self.phase, self.phase_since = phase, now
+        self.commands.clear()
 
     def _note(self, text: str) -> None:
         if text != self.reason:

@@ -53,6 +53,7 @@ import numpy as np
 from glintguard_common.geodesy import GeoPoint, LocalFrame
 from glintguard_common.vehicle_model import CALIBRATED, ModelVehicle
 from sim_bridge.anchor import GPS_GLOBAL_ORIGIN_ID, HOME_POSITION_ID, MAV_CMD_REQUEST_MESSAGE
+from sim_bridge.commands import CMD_ARM, CMD_MESSAGE_INTERVAL, CMD_SET_MODE, CMD_TAKEOFF
 from sim_bridge.frames import enu_to_ned, ned_to_enu
 from sim_bridge.modes import (
     MAV_AUTOPILOT_ARDUPILOTMEGA,
@@ -65,7 +66,6 @@ from sim_bridge.modes import (
 from sim_bridge.params import ENGAGE_PARAMS, LIMIT_PARAMS, MAV_PARAM_TYPE_REAL32, decode_value, encode_value
 
 MAV_TYPE_QUADROTOR, MAV_STATE_STANDBY, MAV_STATE_ACTIVE = 2, 3, 4
-CMD_ARM, CMD_SET_MODE, CMD_TAKEOFF, CMD_MESSAGE_INTERVAL = 400, 176, 22, 511
 ACCEPTED, DENIED, UNSUPPORTED, FAILED = 0, 2, 3, 4
 SEVERITY_WARNING, SEVERITY_INFO = 4, 6
 MSG_IDS = {1: "SYS_STATUS", 24: "GPS_RAW_INT", 30: "ATTITUDE", 32: "LOCAL_POSITION_NED", 33: "GLOBAL_POSITION_INT"}

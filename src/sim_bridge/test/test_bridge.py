@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from glintguard_common.state import Setpoint
-from sim_bridge.bridge import CMD_ARM, CMD_SET_MODE, BridgeConfig
+from sim_bridge.bridge import BridgeConfig
+from sim_bridge.commands import CMD_ARM, CMD_SET_MODE
 from sim_bridge.link import mavlink, read_key, setup_signing
 
 from .conftest import planner_feed
