@@ -19,9 +19,11 @@ COPY requirements.txt /tmp/requirements.txt
 RUN pip3 install --no-cache-dir -r /tmp/requirements.txt "pytest-benchmark>=4.0" "fastkml>=1.0" "lxml>=4.9"
 
 WORKDIR /ws
-# the `glintguard` CLI (installed where `ros2 run` looks) and the .msg files rosbags needs, for the tests too
+# the `glintguard` CLI (installed where `ros2 run` looks) and the .msg files rosbags needs, for the tests too;
+# one OpenBLAS thread: the nodes' matrices are small, and an idle OpenBLAS pool spins (a tenth of a core)
 ENV PATH=/ws/install/glintguard_sim/lib/glintguard_sim:${PATH} \
-    GLINTGUARD_MSG_DIR=/ws/install/glintguard_msgs/share/glintguard_msgs/msg
+    GLINTGUARD_MSG_DIR=/ws/install/glintguard_msgs/share/glintguard_msgs/msg \
+    OPENBLAS_NUM_THREADS=1
 COPY src /ws/src
 COPY pyproject.toml /ws/pyproject.toml
 RUN source /opt/ros/jazzy/setup.bash \

@@ -23,24 +23,19 @@ class DfaaNode(Node):
                                           IntegerRange, rclpy.Parameter.Type, DfaaNodeConfig.DYNAMIC)
         self.core = build_dfaa_core(self.config)
         self.pub = node_params.publisher(self, topics.ALTITUDE, rclpy)
-        for t, handler in ((topics.ODOM, self.on_odom), (topics.OBSTACLES, self.on_obstacles),
-                           (topics.STATUS, self.on_status)):
-            node_params.subscription(self, t, handler, rclpy)
+        for t, handler, what in ((topics.ODOM, self.on_odom, "odometry"),
+                                 (topics.OBSTACLES, self.on_obstacles, "obstacles"),
+                                 (topics.STATUS, self.on_status, "planner status")):
+            node_params.subscription(self, t, handler, rclpy, drops=what)
         self.add_on_set_parameters_callback(self.on_parameters)
         self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
 
     def on_odom(self, msg) -> None:
-        try:
-            self.core.on_state(rc.odometry_to_state(msg))
-        except ValueError as err:
-            self.get_logger().warning(f"odometry dropped: {err}", throttle_duration_sec=1.0)
+        self.core.on_state(rc.odometry_to_state(msg))
 
     def on_obstacles(self, msg) -> None:
-        try:
-            obstacles, stamp, _ = rc.msg_to_obstacles(msg)
-            self.core.on_obstacles(obstacles, stamp)
-        except ValueError as err:
-            self.get_logger().warning(f"obstacles dropped: {err}", throttle_duration_sec=1.0)
+        obstacles, stamp, _ = rc.msg_to_obstacles(msg)
+        self.core.on_obstacles(obstacles, stamp)
 
     def on_status(self, msg) -> None:
         self.core.on_planner_status(msg.feasible, msg.fallback_active)

@@ -110,8 +110,19 @@ def publisher(node, topic: Topic, rclpy):
                                  event_callbacks=no_events(rclpy.event_handler.PublisherEventCallbacks))
 
 
-def subscription(node, topic: Topic, callback, rclpy):
-    """``node``'s subscription to ``topic``, ``callback`` taking each message."""
+def subscription(node, topic: Topic, callback, rclpy, drops: str = "", throttle_s: float = 1.0):
+    """``node``'s subscription to ``topic``, ``callback`` taking each message. With ``drops`` (what a message
+    is, e.g. "odometry"), a message the callback refuses (ValueError: non-finite, mis-sized, unreadable) is
+    dropped with a warning at most every ``throttle_s`` instead of ending the node."""
+    if drops:
+        take = callback
+
+        def callback(msg) -> None:
+            try:
+                take(msg)
+            except ValueError as err:
+                node.get_logger().warning(f"{drops} dropped: {err}", throttle_duration_sec=throttle_s)
+
     return node.create_subscription(rc.rclpy_types(topic.msgtype), topic.name, callback,
                                     qos_profile(topic.qos, rclpy.qos),
                                     event_callbacks=no_events(rclpy.event_handler.SubscriptionEventCallbacks))

@@ -1,4 +1,4 @@
-"""The ``glintguard`` command: the ROS-free runtime's experiments (docs/cli.md).
+"""The ``glintguard`` command: the ROS-free runtime's experiments (README.md lists its sub-commands).
 
 Sub-command names, flags and output columns are a published contract: add, don't rename.
 """
@@ -67,7 +67,7 @@ def _config(args: argparse.Namespace) -> SimConfig:
 def _centre_filter(p: argparse.ArgumentParser) -> None:
     p.add_argument("--centre-filter", type=float, default=1.0, metavar="GAIN",
                    help="the planner core's filter gain α on each obstacle's centre, for untracked detections "
-                        "(default 1: off; docs/results.md)")
+                        "(default 1: off; docs/history/results-2026-12.md)")
 
 
 def _yaml(p: argparse.ArgumentParser) -> None:
@@ -236,104 +236,142 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def _seeds(args: argparse.Namespace) -> list[int]:
+    return list(range(args.seed, args.seed + args.runs))
+
+
+def _scenario(args: argparse.Namespace) -> int:
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    generate(args.scenario, args.seed).save(args.out)
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _vehicle_sim(args: argparse.Namespace) -> int:
+    lat, lon, alt = (float(v) for v in args.home.split(","))
+    vehicle = VehicleConfig(boot_s=args.boot_s, position_s=min(2.0, args.boot_s), home_lat=lat, home_lon=lon,
+                            home_alt=alt)
+    serve_vehicle(args.listen, args.autopilot, vehicle, args.duration, args.target_log, args.key_file,
+                  args.allow_unsigned)
+    return 0
+
+
+def _sitl_campaign(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
+    autopilots = tuple(a.strip() for a in args.autopilots.split(",") if a.strip())
+    if not autopilots or set(autopilots) - {"ardupilot", "px4"}:
+        raise ValueError(f"--autopilots takes ardupilot and/or px4, got {args.autopilots!r}")
+    table = sitl_campaign.run(_seeds(args), args.out, autopilots, args.ardupilot_lanes, not args.quiet,
+                              args.scenario, args.perception)
+    print(sitl_campaign.markdown(table))
+    print(f"wrote {args.out}/runs.csv, summary.csv, summary.md, flights/ in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+def _tracking_budget(args: argparse.Namespace) -> int:
+    if not 0.5 <= args.quantile < 1.0 or args.clearance < 0:
+        raise ValueError("--quantile must lie in [0.5, 1) and --clearance be >= 0")
+    dirs = [d for f in args.flights for d in ([f] if (f / "targets.csv").exists() else sorted(f.iterdir()))
+            if d.is_dir()]
+    print(json.dumps(tracking_budget.run(dirs, args.out, args.clearance, args.quantile), indent=1))
+    print(f"wrote {args.out}/budget.csv, budget.md, margins.json")
+    return 0
+
+
+def _calibrate(args: argparse.Namespace) -> int:
+    print(json.dumps(calibrate.main(args), indent=1))
+    return 0
+
+
+def _fly(args: argparse.Namespace) -> int:
+    cruise = SimConfig(vehicle=args.autopilot).envelope.cruise_speed if args.autopilot != "auto" else 10.0
+    scenario = Scenario.load(args.mission) if args.mission else generate(args.scenario, args.seed, cruise)
+    summary = fly(scenario, FlyConfig(
+        args.connect, args.autopilot, allow_arming=not args.no_arm, key_file=args.key_file,
+        allow_unsigned=args.allow_unsigned, engage_timeout_s=args.engage_timeout, dfaa=not args.no_dfaa,
+        max_distance_m=args.max_distance, when=args.when), args.out, _config(args))
+    print(json.dumps(summary, indent=1))
+    print(f"wrote {args.out}/trajectory.csv and {args.out}/summary.json")
+    return 0 if summary["success"] else 1
+
+
+def _record_or_replay(args: argparse.Namespace) -> int:
+    cfg = _config(args)
+    info = (record(generate(args.scenario, args.seed), args.out, cfg) if args.command == "record"
+            else replay(args.bag, args.out, cfg, args.mission, args.namespace))
+    print(json.dumps({k: v for k, v in info.items() if not isinstance(v, float) or k == "path_length_m"}))
+    print(f"wrote {args.out}")
+    return 0
+
+
+def _print_campaign(summary, out: Path, t0: float) -> int:
+    print(summary_markdown(summary))
+    print(f"wrote {out}/runs.csv, summary.csv, summary.md, scenarios/, trajectories/")
+    print(f"plots: {', '.join(sorted(str(p) for p in (out / 'plots').glob('*.png')))}")
+    print(f"done in {time.perf_counter() - t0:.0f} s")
+    return 0
+
+
+def _demo(args: argparse.Namespace) -> int:
+    t0 = time.perf_counter()
+    summary = experiments.campaign(["dense"], list(range(10)), ALGORITHMS, _config(args), args.workers, args.out)
+    return _print_campaign(summary, args.out, t0)
+
+
+def _campaign(args: argparse.Namespace) -> int:
+    t0 = time.perf_counter()
+    summary = experiments.campaign(args.scenario, _seeds(args), args.algorithms, _config(args), args.workers,
+                                   args.out, not args.quiet, args.scheduler)
+    return _print_campaign(summary, args.out, t0)
+
+
+def _horizon_sweep(args: argparse.Namespace) -> int:
+    horizons = [int(h) for h in args.horizons.split(",")]
+    table = experiments.horizon_sweep(horizons, args.scenario, _seeds(args), _config(args), args.workers, args.out,
+                                      not args.quiet, args.scheduler)
+    for r in table:
+        print(f"N={r['horizon']:3d}  path cost {r['path_cost']:8.2f}  step {r['mean_step_ms']:.2f} ms "
+              f"(p95 {r['p95_step_ms']:.2f})  success {r['success_rate_pct']:.0f} %")
+    print(f"wrote {args.out}/summary.csv and {args.out}/plots/horizon_sweep.png")
+    return 0
+
+
+def _dfaa_ablation(args: argparse.Namespace) -> int:
+    table = experiments.dfaa_ablation(args.scenario, _seeds(args), _config(args), args.workers, args.out,
+                                      not args.quiet, args.scheduler)
+    for r in table:
+        print(f"dfaa={r['dfaa']!s:5}  success {100 * r['success_rate']:.0f} %  min altitude "
+              f"{r['min_altitude_m']:.1f} m  min GSD {r['min_gsd_cm']:.2f} cm  effective data "
+              f"{r['effective_data_mpx_s']:.3f} Mpx/s ({r['effective_data_gain_pct']:+.1f} %)")
+    print(f"wrote {args.out}/summary.csv, runs.csv, traces/ and plots/")
+    return 0
+
+
+def _noise_sweep(args: argparse.Namespace) -> int:
+    sigmas = [float(s) for s in args.sigmas.split(",")]
+    table = experiments.noise_sweep(sigmas, args.scenario, _seeds(args), args.algorithms, _config(args),
+                                    args.workers, args.out, not args.quiet, args.scheduler)
+    for r in table:
+        print(f"σ={r['noise_sigma_m']:.1f} m  {r['algorithm']:9s} success {r['success_rate_pct']:.0f} %")
+    print(f"wrote {args.out}/summary.csv and {args.out}/plots/noise_sweep.png")
+    return 0
+
+
+HANDLERS = {"demo": _demo, "campaign": _campaign, "scenario": _scenario, "horizon-sweep": _horizon_sweep,
+            "noise-sweep": _noise_sweep, "vehicle-sim": _vehicle_sim, "calibrate": _calibrate, "fly": _fly,
+            "sitl-campaign": _sitl_campaign, "tracking-budget": _tracking_budget, "record": _record_or_replay,
+            "replay": _record_or_replay, "dfaa-ablation": _dfaa_ablation, "mission": mission_commands.run}
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Each sub-command's handler (HANDLERS) on its parsed arguments; a bad input is an error message and
+    exit code 2, not a traceback."""
+    args = build_parser().parse_args(argv)
     try:
-        if args.command == "scenario":
-            args.out.parent.mkdir(parents=True, exist_ok=True)
-            generate(args.scenario, args.seed).save(args.out)
-            print(f"wrote {args.out}")
-            return 0
-        if args.command == "mission":
-            return mission_commands.run(args)
-        if args.command == "vehicle-sim":
-            lat, lon, alt = (float(v) for v in args.home.split(","))
-            vehicle = VehicleConfig(boot_s=args.boot_s, position_s=min(2.0, args.boot_s), home_lat=lat,
-                                    home_lon=lon, home_alt=alt)
-            serve_vehicle(args.listen, args.autopilot, vehicle, args.duration,
-                          args.target_log, args.key_file, args.allow_unsigned)
-            return 0
-        if args.command == "sitl-campaign":
-            autopilots = tuple(a.strip() for a in args.autopilots.split(",") if a.strip())
-            if not autopilots or set(autopilots) - {"ardupilot", "px4"}:
-                raise ValueError(f"--autopilots takes ardupilot and/or px4, got {args.autopilots!r}")
-            table = sitl_campaign.run(list(range(args.seed, args.seed + args.runs)), args.out, autopilots,
-                                      args.ardupilot_lanes, not args.quiet, args.scenario, args.perception)
-            print(sitl_campaign.markdown(table))
-            print(f"wrote {args.out}/runs.csv, summary.csv, summary.md, flights/ in {time.perf_counter() - t0:.0f} s")
-            return 0
-        if args.command == "tracking-budget":
-            if not 0.5 <= args.quantile < 1.0 or args.clearance < 0:
-                raise ValueError("--quantile must lie in [0.5, 1) and --clearance be >= 0")
-            dirs = [d for f in args.flights for d in ([f] if (f / "targets.csv").exists() else sorted(f.iterdir()))
-                    if d.is_dir()]
-            print(json.dumps(tracking_budget.run(dirs, args.out, args.clearance, args.quantile), indent=1))
-            print(f"wrote {args.out}/budget.csv, budget.md, margins.json")
-            return 0
-        if args.command == "calibrate":
-            print(json.dumps(calibrate.main(args), indent=1))
-            return 0
-        cfg = _config(args)
-        if args.command == "fly":
-            cruise = SimConfig(vehicle=args.autopilot).envelope.cruise_speed if args.autopilot != "auto" else 10.0
-            scenario = Scenario.load(args.mission) if args.mission else generate(args.scenario, args.seed, cruise)
-            summary = fly(scenario, FlyConfig(
-                args.connect, args.autopilot, allow_arming=not args.no_arm, key_file=args.key_file,
-                allow_unsigned=args.allow_unsigned, engage_timeout_s=args.engage_timeout, dfaa=not args.no_dfaa,
-                max_distance_m=args.max_distance, when=args.when), args.out, cfg)
-            print(json.dumps(summary, indent=1))
-            print(f"wrote {args.out}/trajectory.csv and {args.out}/summary.json")
-            return 0 if summary["success"] else 1
-        if args.command in ("record", "replay"):
-            info = (record(generate(args.scenario, args.seed), args.out, cfg) if args.command == "record"
-                    else replay(args.bag, args.out, cfg, args.mission, args.namespace))
-            print(json.dumps({k: v for k, v in info.items() if not isinstance(v, float) or k == "path_length_m"}))
-            print(f"wrote {args.out}")
-            return 0
-        if args.command == "demo":
-            summary = experiments.campaign(["dense"], list(range(10)), ALGORITHMS, cfg, args.workers, args.out)
-        elif args.command == "campaign":
-            seeds = list(range(args.seed, args.seed + args.runs))
-            summary = experiments.campaign(args.scenario, seeds, args.algorithms, cfg, args.workers, args.out,
-                                           not args.quiet, args.scheduler)
-        elif args.command == "horizon-sweep":
-            seeds = list(range(args.seed, args.seed + args.runs))
-            horizons = [int(h) for h in args.horizons.split(",")]
-            table = experiments.horizon_sweep(horizons, args.scenario, seeds, cfg, args.workers, args.out,
-                                              not args.quiet, args.scheduler)
-            for r in table:
-                print(f"N={r['horizon']:3d}  path cost {r['path_cost']:8.2f}  step {r['mean_step_ms']:.2f} ms "
-                      f"(p95 {r['p95_step_ms']:.2f})  success {r['success_rate_pct']:.0f} %")
-            print(f"wrote {args.out}/summary.csv and {args.out}/plots/horizon_sweep.png")
-            return 0
-        elif args.command == "dfaa-ablation":
-            seeds = list(range(args.seed, args.seed + args.runs))
-            table = experiments.dfaa_ablation(args.scenario, seeds, cfg, args.workers, args.out, not args.quiet,
-                                              args.scheduler)
-            for r in table:
-                print(f"dfaa={r['dfaa']!s:5}  success {100 * r['success_rate']:.0f} %  min altitude "
-                      f"{r['min_altitude_m']:.1f} m  min GSD {r['min_gsd_cm']:.2f} cm  effective data "
-                      f"{r['effective_data_mpx_s']:.3f} Mpx/s ({r['effective_data_gain_pct']:+.1f} %)")
-            print(f"wrote {args.out}/summary.csv, runs.csv, traces/ and plots/")
-            return 0
-        else:  # noise-sweep
-            seeds = list(range(args.seed, args.seed + args.runs))
-            sigmas = [float(s) for s in args.sigmas.split(",")]
-            table = experiments.noise_sweep(sigmas, args.scenario, seeds, args.algorithms, cfg, args.workers,
-                                            args.out, not args.quiet, args.scheduler)
-            for r in table:
-                print(f"σ={r['noise_sigma_m']:.1f} m  {r['algorithm']:9s} success {r['success_rate_pct']:.0f} %")
-            print(f"wrote {args.out}/summary.csv and {args.out}/plots/noise_sweep.png")
-            return 0
+        return HANDLERS[args.command](args)
     except (ValueError, OSError) as err:
         print(f"glintguard: error: {err}", file=sys.stderr)
         return 2
-    print(summary_markdown(summary))
-    print(f"wrote {args.out}/runs.csv, summary.csv, summary.md, scenarios/, trajectories/")
-    print(f"plots: {', '.join(sorted(str(p) for p in (args.out / 'plots').glob('*.png')))}")
-    print(f"done in {time.perf_counter() - t0:.0f} s")
-    return 0
 
 
 if __name__ == "__main__":

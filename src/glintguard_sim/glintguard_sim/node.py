@@ -39,7 +39,7 @@ class ShadowCameraNode(Node):
         self.renderer = ImageRenderer(self.camera) if self.config.output == "image" else None
         outputs = (topics.CAMERA_IMAGE, topics.CAMERA_INFO) if self.renderer else (topics.OBSERVED_MASK,)
         self.pubs = {t.name: node_params.publisher(self, t, rclpy) for t in outputs}
-        node_params.subscription(self, topics.ODOM, self.on_odom, rclpy)
+        node_params.subscription(self, topics.ODOM, self.on_odom, rclpy, drops="odometry")
         node_params.subscription(self, topics.DIAGNOSTICS, self.on_diagnostics, rclpy)
         self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
 
@@ -47,10 +47,7 @@ class ShadowCameraNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def on_odom(self, msg) -> None:
-        try:
-            self.state = rc.odometry_to_state(msg)
-        except ValueError as err:
-            self.get_logger().warning(f"odometry dropped: {err}", throttle_duration_sec=1.0)
+        self.state = rc.odometry_to_state(msg)
 
     def on_diagnostics(self, msg) -> None:
         if not math.isnan(self.mission_start):

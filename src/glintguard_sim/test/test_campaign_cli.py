@@ -43,7 +43,7 @@ def test_a_start_from_a_hover_costs_the_acceleration_time_on_a_clear_river(strai
 def test_a_start_from_a_hover_among_shadows_costs_little_more_than_the_acceleration(family, seed):
     """From a hover, as the SITL flights start, the planner must not keep the slower speed scale it
     took while both scales' rollouts began alike: 1.50× and 1.78× the flight time from the cruise
-    speed before the hysteresis let it return to V0 (docs/results.md), the acceleration costing ~2 %."""
+    speed before the hysteresis let it return to V0 (docs/history/results-2026-12.md), the acceleration costing ~2 %."""
     scenario = generate(family, seed, SimConfig().envelope.cruise_speed)
     cruise, rest = (run_episode(scenario, "ifds_mpc", SimConfig(start_speed_m_s=v)).metrics() for v in (None, 0.0))
     assert cruise["success"] and rest["success"]
@@ -117,3 +117,12 @@ def test_dfaa_ablation_descends_in_the_channel_and_climbs_back(tmp_path):
     assert (out / "traces" / "dfaa_2.csv").read_text().startswith("t,z,target_altitude_m,dfaa_active,w_eff_m")
     assert np.all((trace[:, 1] >= 40.0 - 0.5) & (trace[:, 1] <= 120.0))  # the band, within the vehicle's lag
     assert (out / "plots" / "dfaa_seed2.png").exists()
+
+
+def test_every_sub_command_has_its_handler():
+    import argparse
+
+    from glintguard_sim.cli import HANDLERS, build_parser
+
+    sub = next(a for a in build_parser()._actions if isinstance(a, argparse._SubParsersAction))
+    assert set(sub.choices) == set(HANDLERS)

@@ -26,9 +26,10 @@ class PlannerNode(Node):
         self.core = build_planner_core(self.config, log=self.get_logger().info)
         self.pubs = {t.name: node_params.publisher(self, t, rclpy)
                      for t in (topics.SETPOINT, topics.PATH, topics.STATUS)}
-        for t, handler in ((topics.ODOM, self.on_odom), (topics.OBSTACLES, self.on_obstacles),
-                           (topics.ALTITUDE, self.on_altitude)):
-            node_params.subscription(self, t, handler, rclpy)
+        for t, handler, what in ((topics.ODOM, self.on_odom, "odometry"),
+                                 (topics.OBSTACLES, self.on_obstacles, "obstacles"),
+                                 (topics.ALTITUDE, self.on_altitude, "altitude command")):
+            node_params.subscription(self, t, handler, rclpy, drops=what)
         self.add_on_set_parameters_callback(self.on_parameters)
         self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
 
@@ -36,23 +37,14 @@ class PlannerNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def on_odom(self, msg) -> None:
-        try:
-            self.core.on_state(rc.odometry_to_state(msg))
-        except ValueError as err:
-            self.get_logger().warning(f"odometry dropped: {err}", throttle_duration_sec=1.0)
+        self.core.on_state(rc.odometry_to_state(msg))
 
     def on_obstacles(self, msg) -> None:
-        try:
-            obstacles, stamp, _ = rc.msg_to_obstacles(msg)
-            self.core.on_obstacles(obstacles, stamp)
-        except ValueError as err:
-            self.get_logger().warning(f"obstacles dropped: {err}", throttle_duration_sec=1.0)
+        obstacles, stamp, _ = rc.msg_to_obstacles(msg)
+        self.core.on_obstacles(obstacles, stamp)
 
     def on_altitude(self, msg) -> None:
-        try:
-            self.core.on_altitude(rc.msg_to_altitude(msg))
-        except ValueError as err:
-            self.get_logger().warning(f"altitude command dropped: {err}", throttle_duration_sec=1.0)
+        self.core.on_altitude(rc.msg_to_altitude(msg))
 
     def on_timer(self) -> None:
         now = self.now()

@@ -52,17 +52,14 @@ class ShadowPredictorNode(Node):
         if self.site:
             o = self.site.origin
             self.get_logger().info(f"the sun at the mission's site {o.lat:.6f}, {o.lon:.6f}")
-        node_params.subscription(self, topics.OBSERVED_MASK, self.on_mask, rclpy)
+        node_params.subscription(self, topics.OBSERVED_MASK, self.on_mask, rclpy, drops="observed mask", throttle_s=5.0)
         self.create_timer(1.0 / self.config.rate_hz, self.on_timer)
 
     def on_mask(self, msg) -> None:
         """A camera frame into the predictor's observation memory, at its stamp (an unstamped one: now)."""
-        try:
-            frame, origin, cell = rc.occupancy_to_frame(msg)
-            stamp = rc.from_time(msg.header.stamp) or self.get_clock().now().nanoseconds * 1e-9
-            self.core.observe(Raster(frame, origin, cell), stamp)
-        except ValueError as err:
-            self.get_logger().warning(f"observed mask dropped: {err}", throttle_duration_sec=5.0)
+        frame, origin, cell = rc.occupancy_to_frame(msg)
+        stamp = rc.from_time(msg.header.stamp) or self.get_clock().now().nanoseconds * 1e-9
+        self.core.observe(Raster(frame, origin, cell), stamp)
 
     def on_timer(self) -> None:
         t = self.get_clock().now().nanoseconds * 1e-9
@@ -101,30 +98,21 @@ class ShadowSegmenterNode(Node):
                                           IntegerRange, rclpy.Parameter.Type)
         self.core = SegmenterNodeCore(self.config)
         self.pub = node_params.publisher(self, topics.OBSERVED_MASK, rclpy)
-        for topic, callback in ((topics.ODOM, self.on_odom), (topics.CAMERA_INFO, self.on_info),
-                                (topics.CAMERA_IMAGE, self.on_image)):
-            node_params.subscription(self, topic, callback, rclpy)
+        for topic, callback, what, throttle_s in ((topics.ODOM, self.on_odom, "odometry", 1.0),
+                                                  (topics.CAMERA_INFO, self.on_info, "camera info", 5.0),
+                                                  (topics.CAMERA_IMAGE, self.on_image, "frame", 5.0)):
+            node_params.subscription(self, topic, callback, rclpy, drops=what, throttle_s=throttle_s)
 
     def on_odom(self, msg) -> None:
-        try:
-            s = rc.odometry_to_state(msg)
-            self.core.on_pose(s.t, s.position, s.yaw)
-        except ValueError as err:
-            self.get_logger().warning(f"odometry dropped: {err}", throttle_duration_sec=1.0)
+        s = rc.odometry_to_state(msg)
+        self.core.on_pose(s.t, s.position, s.yaw)
 
     def on_info(self, msg) -> None:
-        try:
-            self.core.on_camera_info(ri.camera_info_to_pinhole(msg))
-        except ValueError as err:
-            self.get_logger().warning(f"camera info dropped: {err}", throttle_duration_sec=5.0)
+        self.core.on_camera_info(ri.camera_info_to_pinhole(msg))
 
     def on_image(self, msg) -> None:
         t = rc.from_time(msg.header.stamp)
-        try:
-            frame = self.core.on_image(t, ri.image_to_array(msg)).frame
-        except ValueError as err:
-            self.get_logger().warning(f"frame dropped: {err}", throttle_duration_sec=5.0)
-            return
+        frame = self.core.on_image(t, ri.image_to_array(msg)).frame
         grid = self.core.core.water
         self.pub.publish(rc.mask_to_occupancy(frame, grid.origin, grid.cell, t, rc.rclpy_types))
 

@@ -29,7 +29,7 @@ from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 from glintguard_common import ros_image as ri
 from glintguard_common.state import UAVState
-from sim_bridge.runtime import BridgeNodeConfig, BridgeRuntime
+from sim_bridge.runtime import BridgeNodeConfig, BridgeRuntime, diagnose
 
 
 class BridgeNode(Node):
@@ -81,13 +81,10 @@ class BridgeNode(Node):
     def on_diagnostics(self) -> None:
         s = self.runtime.core.status(self.steady())
         self.last_phase = s.phase
-        values = {"phase": s.phase, "autopilot": s.autopilot, "mode": s.mode, "armed": s.armed, "link_ok": s.link_ok,
-                  "setpoint_age_s": f"{s.setpoint_age_s:.2f}", "holding": s.holding,
-                  "rejected_setpoints": s.rejected_setpoints, "clamped_setpoints": s.clamped_setpoints}
-        ok = s.link_ok and s.phase not in ("failed", "released")
+        d = diagnose(s)
         name = f"{self.get_fully_qualified_name()}: MAVLink bridge"  # e.g. /uav1/sim_bridge: one per UAV
-        self.diag.publish(rc.diagnostics(name, ok, s.reason or s.phase, values,
-                                         self.get_clock().now().nanoseconds * 1e-9, rc.rclpy_types))
+        self.diag.publish(rc.diagnostics(name, d.ok, d.message, d.values, self.get_clock().now().nanoseconds * 1e-9,
+                                         rc.rclpy_types))
 
     def destroy_node(self) -> None:
         self.runtime.close()

@@ -48,6 +48,25 @@ class BridgeNodeConfig:
             raise ValueError(f"map_origin must be two finite numbers (x, y), got {self.map_origin}")
 
 
+@dataclass(frozen=True)
+class Diagnosis:
+    """The bridge's health as /diagnostics reports it."""
+
+    ok: bool  # OK, else WARN
+    message: str
+    values: dict[str, str]
+
+
+def diagnose(s: BridgeStatus) -> Diagnosis:
+    """OK while the link is up and the engagement has neither failed nor been released (a pilot or a
+    failsafe took the vehicle); the message is the reason, or the phase."""
+    values = {"phase": s.phase, "autopilot": s.autopilot, "mode": s.mode, "armed": s.armed, "link_ok": s.link_ok,
+              "setpoint_age_s": f"{s.setpoint_age_s:.2f}", "holding": s.holding,
+              "rejected_setpoints": s.rejected_setpoints, "clamped_setpoints": s.clamped_setpoints}
+    return Diagnosis(s.link_ok and s.phase not in ("failed", "released"), s.reason or s.phase,
+                     {k: str(v) for k, v in values.items()})
+
+
 class BridgeRuntime:
     def __init__(self, cfg: BridgeNodeConfig, log=print, start: float = 0.0,
                  anchor: MissionAnchor | None = None) -> None:

@@ -85,3 +85,19 @@ def test_mode_requests_and_armed_flag():
     with pytest.raises(ValueError):
         decode_mode("inav", 0)
     assert is_armed(128 | 1) and not is_armed(1)
+
+
+@pytest.mark.parametrize("phase,link_ok,reason,ok,message", [
+    ("commanding", True, "", True, "commanding"),
+    ("commanding", False, "no heartbeat for 2.0 s", False, "no heartbeat for 2.0 s"),  # the link lost
+    ("failed", True, "PreArm: GPS", False, "PreArm: GPS"),
+    ("released", True, "", False, "released"),  # a pilot or a failsafe took the vehicle
+])
+def test_the_diagnosis_warns_on_a_lost_link_a_failure_and_a_release(phase, link_ok, reason, ok, message):
+    from sim_bridge.bridge_config import BridgeStatus
+    from sim_bridge.runtime import diagnose
+
+    d = diagnose(BridgeStatus(phase, "px4", "OFFBOARD", True, link_ok, 0.25, False, reason, 3, 1, 100))
+    assert (d.ok, d.message) == (ok, message)
+    assert d.values["setpoint_age_s"] == "0.25" and d.values["rejected_setpoints"] == "3"
+    assert all(isinstance(v, str) for v in d.values.values())  # diagnostic_msgs/KeyValue holds strings
