@@ -16,7 +16,6 @@ launch_testing = pytest.importorskip("launch_testing", reason="launch_testing co
 from glintguard_common import topics  # noqa: E402
 from glintguard_sim.bags import read_bag  # noqa: E402
 from glintguard_sim.image_shadows import Score  # noqa: E402
-from glintguard_sim.physical import flight_truth  # noqa: E402
 
 from .flight import Flight, assert_clean_exits, full, heard_to_the_goal, rate_hz  # noqa: E402
 
@@ -34,7 +33,7 @@ class TestImageFlight(unittest.TestCase):
         scenario = FLIGHT.scenario()
         heard = HEARD["flight"] = heard_to_the_goal(self, scenario)
         traj = heard.trajectory()
-        collided, min_dist = flight_truth(scenario.world, traj[:, 1:4], traj[:, 0])
+        collided, min_dist = scenario.world.flight(traj[:, 1:4], traj[:, 0])
         sent = np.array([r for r, _ in heard.setpoints if heard.start_wall <= r <= heard.goal_wall])
         result = {"flight_time_s": float(traj[-1, 0]), "collided": collided, "min_shadow_distance_m": min_dist,
                   "odometry_samples": len(traj), "setpoint_rate_hz": rate_hz(sent)}

@@ -39,8 +39,8 @@ from glintguard_common.vehicle_model import CALIBRATED, VEHICLES, matched_envelo
 from glintguard_sim import metrics
 from glintguard_sim.coverage import WaterRaster, coverage
 from glintguard_sim.image_shadows import PERCEPTIONS, PredictedShadows
-from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import KINDS, Scenario
+from glintguard_sim.truth import truth_of
 from glintguard_sim.vehicle import CalibratedVehicle, PointMassVehicle
 from ifds_planner.baselines import IFDSConfig, PIDConfig, PidPlanner, ifds_only_planner
 from ifds_planner.core import CoreConfig, PlannerCore
@@ -48,14 +48,10 @@ from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.plan import Planner
 from ifds_planner.reference import CenterlineField
 from ifds_planner.warm import warm_up
-from shadow_predictor.sun import SunPosition
 from shadow_predictor.tracking import ShadowTracker, TrackerConfig
 
 ALGORITHMS = ("pid", "ifds", "ifds_mpc")
 PREDICTOR_EVERY = 2  # control steps per shadow-predictor cycle (5 Hz)
-# the ellipsoid families have no DSM and no clouds: the predictor works on the observed masks alone,
-# and any sun above the horizon does
-MASKS_ONLY_SUN = SunPosition(azimuth_deg=180.0, elevation_deg=60.0)
 POINT_MASS_MARGIN_M = 6.0  # the ideal vehicle has no tracking error to budget: the paper set-up's margin
 
 
@@ -154,13 +150,7 @@ class Episode:
         """The run's metrics (docs/metrics.md); ``covered`` is ``self.coverage()`` if known."""
         obs = self.scenario.obstacle_arrays()
         dt = float(self.times[1] - self.times[0]) if len(self.times) > 1 else 0.1
-        world = self.scenario.world
-        if world is not None:
-            collided, min_dist = flight_truth(world, self.positions, self.times)
-        else:
-            gam = metrics.true_gammas(self.positions, self.times, obs)
-            collided = bool(gam.size and np.any(gam <= 1.0))
-            min_dist = metrics.min_obstacle_distance(self.positions, self.times, obs)
+        collided, min_dist = truth_of(self.scenario).flight(self.positions, self.times)
         cam = CAMERAS[self.config.camera]
         area, ratio = covered or self.coverage(water)
         gsd_cm = cam.gsd_m(self.positions[:, 2]) * 100.0
@@ -242,7 +232,7 @@ def predicted_shadows(scenario: Scenario, cfg: SimConfig) -> PredictedShadows | 
     """The shadow predictor the flight perceives through (None: the ellipsoid truth itself)."""
     if scenario.world is None and cfg.perception == "world":
         return None
-    sun = scenario.world.sun if scenario.world is not None else MASKS_ONLY_SUN
+    sun = truth_of(scenario).sun  # the ellipsoid families have no DSM: any sun above the horizon does
     return PredictedShadows(scenario, cfg.perception, PREDICTOR_EVERY * cfg.envelope.dt,
                             cfg.mpc.horizon * cfg.envelope.dt, sun, cfg.terrain_from_dsm)
 

@@ -49,13 +49,12 @@ from dfaa_altitude.kernel import warm_up as dfaa_warm_up
 from glintguard_common.camera import CAMERAS
 from glintguard_common.state import Setpoint, UAVState, heading_and_path_angle
 from glintguard_common.vehicle_model import CALIBRATED, matched_envelope, planner_margins
-from glintguard_sim import metrics
 from glintguard_sim.calibrate import save
 from glintguard_sim.campaign import TRAJECTORY_HEADER
 from glintguard_sim.closed_loop import PREDICTOR_EVERY, Episode, SimConfig, make_planner, predicted_shadows
 from glintguard_sim.mission import flight_map, legs
-from glintguard_sim.physical import flight_truth
 from glintguard_sim.scenario import Scenario
+from glintguard_sim.truth import truth_of
 from ifds_planner.core import PlannerCore
 from ifds_planner.legs import ARRIVAL_M, LegPlanner
 from ifds_planner.warm import warm_up
@@ -275,16 +274,8 @@ def _summarise(scenario: Scenario, bridge: BridgeCore, rows: list, sends: list, 
                out: Path, now: float) -> dict:
     traj = np.array(rows) if rows else np.zeros((0, 9))
     np.savetxt(out / "trajectory.csv", traj, delimiter=",", header=TRAJECTORY_HEADER, comments="", fmt="%.6g")
-    obs = scenario.obstacle_arrays()
     reached = not math.isnan(stop_at)
-    if len(traj) and scenario.world is not None:
-        collided, min_dist = flight_truth(scenario.world, traj[:, 1:4], traj[:, 0])
-    elif len(traj):
-        gam = metrics.true_gammas(traj[:, 1:4], traj[:, 0], obs)
-        collided = bool(gam.size and np.any(gam <= 1.0))
-        min_dist = metrics.min_obstacle_distance(traj[:, 1:4], traj[:, 0], obs)
-    else:
-        collided, min_dist = False, math.nan
+    collided, min_dist = truth_of(scenario).flight(traj[:, 1:4], traj[:, 0]) if len(traj) else (False, math.nan)
     s = np.array(sends)
     s = s[s <= stop_at] if reached else s
     gaps = np.diff(s) if len(s) > 1 else np.array([math.inf])

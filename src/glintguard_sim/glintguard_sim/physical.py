@@ -67,6 +67,10 @@ class PhysicalWorld:
         xs, ys = self.water.centres()
         return cKDTree(np.column_stack((xs[ix], ys[iy])))
 
+    @property
+    def wind(self) -> tuple[float, float]:
+        return self.wind_speed, self.wind_toward_deg
+
     def on_water(self, xy: np.ndarray) -> np.ndarray:
         return self.water.sample(xy, False)
 
@@ -102,6 +106,13 @@ class PhysicalWorld:
             u = np.clip(np.sum((xy - a) * ab, axis=1) / np.sum(ab * ab, axis=1), 0.0, 1.0)
             best = min(best, float(np.min(np.linalg.norm(a + u[:, None] * ab - xy, axis=1))))
         return float(best)
+
+    def flight(self, positions: np.ndarray, times: np.ndarray) -> tuple[bool, float]:
+        """(collided, min distance) of a flight against the raster truth (docs/metrics.md): a UAV is
+        "in" a shadow obstacle when the water below it is shadowed (the columns span the flight band)."""
+        below = any(self.in_shadow(p[None, :2], t)[0] for p, t in zip(positions, times, strict=True))
+        dist = min(self.distance_to_shadow(p[:2], t) for p, t in zip(positions, times, strict=True))
+        return bool(below), float(dist)
 
     def to_dict(self) -> dict:
         return {"grid": {"origin": list(self.water.origin), "cell_m": self.water.cell},
@@ -156,11 +167,3 @@ def make_world(river: River, rng: np.random.Generator, cruise_speed: float) -> P
     toward = float(np.degrees(np.arctan2(wind[0], wind[1])) % 360.0)
     return PhysicalWorld(water, dsm, sun, tuple(clouds), float(np.linalg.norm(wind)), toward,
                          when.astimezone(UTC).isoformat())
-
-
-def flight_truth(world: PhysicalWorld, positions: np.ndarray, times: np.ndarray) -> tuple[bool, float]:
-    """(collided, min distance) of a flight against the raster truth (docs/metrics.md): a UAV is
-    "in" a shadow obstacle when the water below it is shadowed (the columns span the flight band)."""
-    below = any(world.in_shadow(p[None, :2], t)[0] for p, t in zip(positions, times, strict=True))
-    dist = min(world.distance_to_shadow(p[:2], t) for p, t in zip(positions, times, strict=True))
-    return bool(below), float(dist)

@@ -44,10 +44,8 @@ from scipy.ndimage import gaussian_filter, shift
 from glintguard_common.camera import Camera
 from glintguard_common.pinhole import Pinhole, cos4_falloff, water_points
 from glintguard_common.vignetting import RadialVignetting
-from glintguard_sim.scenario import Scenario
+from glintguard_sim.truth import Truth
 from shadow_predictor.glint import GLINT_MODERATE, glint_radiance
-from shadow_predictor.raster import Raster
-from shadow_predictor.sun import SunPosition
 
 BANDS_NM = (550.0, 660.0, 735.0, 790.0)  # green, red, red edge, near infrared
 WATER_R = np.array([0.035, 0.020, 0.010, 0.006])  # turbid river water
@@ -56,7 +54,6 @@ DIFFUSE = np.array([0.18, 0.14, 0.12, 0.10])  # skylight fraction of the global 
 SKY_REFLECTANCE = 0.02  # of the water surface, near nadir
 FULL_SCALE_DN = 4095.0
 LIT_WATER_DN = 1500.0
-DEFAULT_SUN = SunPosition(180.0, 60.0)  # for scenarios without a sun of their own
 
 
 @dataclass(frozen=True)
@@ -108,7 +105,7 @@ class MountConfig(Protocol):
 
 class ShadowCameraRig(Protocol):
     """What the renderer reads of the shadow camera (``glintguard_sim.shadow_camera.ShadowCamera``): the
-    camera model and mount, the scenario, and the ellipsoid truth where the scenario has no world raster."""
+    camera model and mount, and the world it looks at."""
 
     @property
     def camera(self) -> Camera: ...
@@ -117,12 +114,7 @@ class ShadowCameraRig(Protocol):
     def config(self) -> MountConfig: ...
 
     @property
-    def scenario(self) -> Scenario: ...
-
-    @property
-    def grid(self) -> Raster: ...
-
-    def truth(self, xy: np.ndarray, t: float) -> np.ndarray: ...
+    def world(self) -> Truth: ...
 
 
 class ImageRenderer:
@@ -139,9 +131,7 @@ class ImageRenderer:
         du, dv = c.vignetting_centre_px or (0.0, 0.0)
         self.falloff = RadialVignetting((p.cx + du, p.cy + dv), c.vignetting_polynomial).response(p.width, p.height) \
             if c.vignetting_polynomial else cos4_falloff(self.rays)
-        world = camera.scenario.world
-        self.sun = world.sun if world is not None else DEFAULT_SUN
-        self.wind = (world.wind_speed, world.wind_toward_deg) if world is not None else (3.0, 0.0)
+        self.sun, self.wind = camera.world.sun, camera.world.wind
         self._rng = np.random.default_rng(self.config.seed)
         angle = self._rng.uniform(0.0, 2 * np.pi, 3)
         wavelength = self._rng.uniform(60.0, 200.0, 3)[:, None]
@@ -164,9 +154,7 @@ class ImageRenderer:
     def radiance(self, xy: np.ndarray, t: float, position: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(n, 4) band radiances at water-plane points (n, 2), and which points lie in shadow."""
         cam = self.camera
-        world = cam.scenario.world
-        water = world.on_water(xy) if world is not None else cam.grid.sample(xy, False)
-        shaded = world.shaded(xy, t) if world is not None else cam.truth(xy, t)
+        water, shaded = cam.world.on_water(xy), cam.world.shaded(xy, t)
         sunlit = (~shaded).astype(float)[:, None]
         e = DIFFUSE + (1 - DIFFUSE) * sunlit
         glint = glint_radiance(xy, position, self.sun, *self.wind)[:, None]

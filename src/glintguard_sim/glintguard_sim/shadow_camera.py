@@ -21,9 +21,9 @@ import numpy as np
 from matplotlib.path import Path
 
 from glintguard_common.camera import CAMERAS, Camera
-from glintguard_sim.coverage import shadow_mask
 from glintguard_sim.render import RenderConfig
 from glintguard_sim.scenario import Scenario
+from glintguard_sim.truth import Truth, truth_of
 from shadow_predictor.core import water_grid
 from shadow_predictor.raster import Raster
 
@@ -68,7 +68,7 @@ class ShadowCamera:
         self.camera: Camera = CAMERAS[config.camera]
         self.grid: Raster = water_grid(scenario.river, config.grid_cell_m)
         self._xs, self._ys = self.grid.centres()
-        self._truth = scenario.obstacle_arrays()
+        self.world: Truth = truth_of(scenario, config.grid_cell_m)  # the ellipsoids' water: this grid's cells
         self._rng = np.random.default_rng(config.seed)
 
     def footprint(self, position: np.ndarray, yaw: float) -> np.ndarray:
@@ -76,9 +76,7 @@ class ShadowCamera:
 
     def truth(self, xy: np.ndarray, t: float) -> np.ndarray:
         """(n, 2) points → True where they lie in a true shadow at mission time t."""
-        if self.scenario.world is not None:
-            return self.scenario.world.in_shadow(xy, t)
-        return shadow_mask(xy[None], np.array([t]), self._truth)[0]
+        return self.world.in_shadow(xy, t)
 
     def frame(self, t: float, position: np.ndarray, yaw: float) -> np.ndarray | None:
         """The int8 (rows, cols) frame at mission time t, or None when the frame is dropped.

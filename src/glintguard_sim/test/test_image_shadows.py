@@ -5,7 +5,6 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from glintguard_sim.closed_loop import MASKS_ONLY_SUN
 from glintguard_sim.image_shadows import (
     ImagePerception,
     ObservedShadows,
@@ -15,6 +14,7 @@ from glintguard_sim.image_shadows import (
 )
 from glintguard_sim.render import FULL_SCALE_DN, RenderConfig
 from glintguard_sim.scenario import generate
+from glintguard_sim.truth import DEFAULT_SUN
 from shadow_predictor.core import ShadowPredictorCore
 from shadow_predictor.segmentation import SHADOW
 
@@ -74,7 +74,7 @@ def test_camera_perception_of_an_ellipsoid_family_is_its_truth_in_the_footprint(
     assert np.all(observed.camera.truth(cells(mask), 0.0))
     predictor = ShadowPredictorCore(observed.grid)
     predictor.observe(frame, 0.0)
-    kept = predictor.step(0.0, MASKS_ONLY_SUN).shadow.mask
+    kept = predictor.step(0.0, DEFAULT_SUN).shadow.mask
     proj = narrow.river.project(cells(kept))
     assert 0 < len(proj.s) < len(lateral) and np.all(np.abs(proj.lateral) <= proj.half_width + 1.5)
     with pytest.raises(ValueError, match="physical"):

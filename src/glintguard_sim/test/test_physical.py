@@ -33,7 +33,7 @@ def test_cloud_shadows_drift_with_the_wind(scenario):
 
 @pytest.mark.campaign
 def test_ifds_mpc_avoids_the_true_shadows_it_never_sees(scenario):
-    # perception under test: the ideal vehicle (on this seed the ArduPilot model collides, docs/results.md)
+    # perception under test: the ideal vehicle (on this seed the ArduPilot model collides: docs/history)
     m = run_episode(scenario, "ifds_mpc", SimConfig(vehicle="point_mass")).metrics()
     assert m["reached_goal"] and not m["collided"]
     assert m["min_obstacle_distance_m"] > 0.0
@@ -41,7 +41,7 @@ def test_ifds_mpc_avoids_the_true_shadows_it_never_sees(scenario):
 
 @pytest.mark.campaign
 def test_the_escape_lets_a_cloud_shadow_that_closes_the_channel_pass():
-    """Physical seed 25 (docs/results.md): a cloud shadow drifts across the river onto the bank's tree
+    """Physical seed 25 (docs/history/results-2026-12.md): a cloud shadow drifts across the river onto the bank's tree
     shadows just as the UAV gets there, and no forward candidate stays feasible; the escape must keep
     the UAV out of it (the heading fallback flew on at half speed and was caught)."""
     cfg = SimConfig()

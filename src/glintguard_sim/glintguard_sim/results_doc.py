@@ -1,0 +1,202 @@
+"""docs/results.md and README's results block, generated from the committed runs (docs/data).
+
+Each result is one folder of per-seed rows (``runs.csv``, as ``glintguard campaign``, ``dfaa-ablation``
+and ``sitl-campaign`` write it) made by the command its ``Result`` names; the tables are computed here
+from those rows, never typed. ``make docs`` rewrites both files (``python -m glintguard_sim.results_doc
+README.md docs/results.md``), a test fails when either is stale, and refreshing a result is re-running
+its command into its folder. What was measured before, with its dates, is in docs/history/.
+"""
+
+from __future__ import annotations
+
+import csv
+import shlex
+import shutil
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+DATA = Path("docs/data")
+BEGIN, END = "<!-- results:begin (make docs) -->", "<!-- results:end -->"
+ALGORITHM_NAMES = {"pid": "PID baseline (tuned)", "ifds": "IFDS only (tuned)", "ifds_mpc": "IFDS + MPC + DFAA"}
+
+
+@dataclass(frozen=True)
+class Result:
+    """One committed result: its folder under docs/data, the command that made it, where it was flown."""
+
+    folder: str
+    command: str
+    where: str
+
+    def rerun(self, root: Path) -> None:
+        """Fly it again into its folder, keeping the rows and the configuration (not the trajectories)."""
+        from glintguard_sim.cli import main as glintguard
+
+        out = root / self.folder
+        args = shlex.split(self.command)[1:] + ["--out", str(out), "--quiet"]
+        if glintguard(args) != 0:
+            raise SystemExit(f"results_doc: {self.command} failed")
+        for bulky in ("trajectories", "scenarios", "traces", "plots", "flights"):
+            shutil.rmtree(out / bulky, ignore_errors=True)
+
+    def runs(self, root: Path) -> list[dict[str, str]]:
+        with (root / self.folder / "runs.csv").open(newline="") as fh:
+            return list(csv.DictReader(fh))
+
+
+SIM = "our simulator (the vehicle calibrated against the ArduPilot SITL)"
+CAMPAIGN = Result("results/campaign", "glintguard campaign --scenario dense,sparse --runs 50 --seed 0", SIM)
+PERCEPTION = {p: Result(f"results/physical-{p}", f"glintguard campaign --scenario physical --algorithms ifds_mpc "
+                        f"--perception {p} --runs 50 --seed 400", SIM) for p in ("world", "camera", "image")}
+ABLATION = Result("results/dfaa-ablation", "glintguard dfaa-ablation --runs 50 --seed 0", SIM)
+SITL = Result("sitl-campaign", "glintguard sitl-campaign --scenario dense,physical --runs 5 --seed 200",
+              "the real ArduPilot Copter SITL and PX4 SITL (SIH) of ../shared/sitl")
+PERCEPTION_NAMES = {"world": "the whole river's raster", "camera": "the camera's footprint (a perfect detector)",
+                    "image": "shadows segmented from rendered camera frames"}
+
+
+def _group(rows: list[dict], *keys: str) -> dict[tuple, list[dict]]:
+    out: dict[tuple, list[dict]] = {}
+    for r in rows:
+        out.setdefault(tuple(r[k] for k in keys), []).append(r)
+    return out
+
+
+def _col(rows: list[dict], name: str) -> np.ndarray:
+    return np.array([float(r[name]) for r in rows])
+
+
+def _pct(rows: list[dict], name: str) -> str:
+    return f"{100.0 * _col(rows, name).mean():.0f} %"
+
+
+def _table(header: list[str], lines: list[list[str]]) -> list[str]:
+    return ["| " + " | ".join(header) + " |", "|" + "---|" * len(header),
+            *("| " + " | ".join(line) + " |" for line in lines), ""]
+
+
+def _flight_cells(rows: list[dict]) -> list[str]:
+    d = _col(rows, "min_obstacle_distance_m")
+    return [_pct(rows, "success"), _pct(rows, "collided"), f"{_col(rows, 'path_length_m').mean():.0f} m",
+            f"{_col(rows, 'smoothness').mean():.2f}", f"{d.mean():.1f} m", f"{d.min():.1f} m"]
+
+
+FLIGHT_HEADER = ["success", "entered a shadow", "path length", "smoothness S", "min distance to shadow (mean)",
+                 "(worst)"]
+
+
+def campaign_tables(root: Path) -> list[str]:
+    lines = []
+    for (family,), rows in _group(CAMPAIGN.runs(root), "scenario").items():
+        by_algorithm = _group(rows, "algorithm")
+        lines += [f"**{family}**, {len(next(iter(by_algorithm.values())))} seeds:", ""]
+        lines += _table(["", *FLIGHT_HEADER, "coverage ratio", "effective data", "cycle (mean)"],
+                        [[ALGORITHM_NAMES.get(a, a), *_flight_cells(rs),
+                          f"{_col(rs, 'mean_coverage_ratio').mean():.3f}",
+                          f"{_col(rs, 'effective_data_mpx_s').mean():.3f} Mpx/s",
+                          f"{_col(rs, 'mean_step_ms').mean():.2f} ms"] for (a,), rs in by_algorithm.items()])
+    return lines
+
+
+def perception_table(root: Path) -> list[str]:
+    return _table(["IFDS + MPC + DFAA perceives", *FLIGHT_HEADER],
+                  [[PERCEPTION_NAMES[p], *_flight_cells(r.runs(root))] for p, r in PERCEPTION.items()])
+
+
+def ablation_table(root: Path) -> list[str]:
+    by_mode = _group(ABLATION.runs(root), "dfaa")
+    rows = []
+    for (mode,), rs in sorted(by_mode.items(), reverse=True):
+        rows.append(["DFAA" if mode in ("1", "True") else "fixed altitude", _pct(rs, "success"),
+                     f"{_col(rs, 'min_altitude_m').mean():.1f} m", f"{_col(rs, 'min_gsd_cm').mean():.1f} cm/px",
+                     f"{_col(rs, 'effective_data_mpx_s').mean():.3f} Mpx/s"])
+    return _table(["narrow family", "success", "lowest altitude", "finest GSD", "effective data"], rows)
+
+
+def ablation_gain_pct(root: Path) -> float:
+    by_mode = {mode: _col(rs, "effective_data_mpx_s").mean() for (mode,), rs in _group(ABLATION.runs(root),
+                                                                                          "dfaa").items()}
+    on = next(v for k, v in by_mode.items() if k in ("1", "True"))
+    off = next(v for k, v in by_mode.items() if k not in ("1", "True"))
+    return 100.0 * (on / off - 1.0)
+
+
+def sitl_table(root: Path) -> list[str]:
+    rows = []
+    for (scenario, autopilot, condition), rs in _group(SITL.runs(root), "scenario", "autopilot", "condition").items():
+        rows.append([scenario, f"{autopilot} {condition}", f"{int(_col(rs, 'success').sum())} of {len(rs)}",
+                     f"{_col(rs, 'min_obstacle_distance_m').min():.1f} m",
+                     f"{int(_col(rs, 'sim_success').sum())} of {len(rs)}"])
+    return _table(["family", "autopilot", "reached the goal, no shadow entered", "worst clearance",
+                   "the calibrated simulation of the same seeds"], rows)
+
+
+def _source(result: Result) -> str:
+    return f"*{result.where}: `{result.command} --out docs/data/{result.folder}`.*"
+
+
+def results_md(root: Path = DATA) -> str:
+    parts = ["# Measured results", "",
+             "<!-- generated by `make docs` (glintguard_sim.results_doc) from docs/data: do not edit -->", "",
+             "The current tables, computed from the per-seed rows committed in docs/data, each made by the "
+             "command under it. **Real SITL** is the ArduPilot Copter SITL or the PX4 SITL (SIH) of "
+             "`../shared/sitl`; everything else is our simulator. Metrics: [metrics.md](metrics.md); the "
+             "baselines' tuning: [baselines.md](baselines.md). The dated measurements that led here, with the "
+             "failures and what was tried, are in [history/](history/).", "",
+             "## The campaign: dense and sparse families, three algorithms", "", _source(CAMPAIGN), "",
+             *campaign_tables(root),
+             "## What the planner perceives: the physical family (tree and cloud shadows under a real sun)", "",
+             *(f"{_source(r)}  " for r in PERCEPTION.values()), "", *perception_table(root),
+             "## DFAA: lowering the altitude in a narrow channel", "", _source(ABLATION), "",
+             *ablation_table(root), f"DFAA gains **{ablation_gain_pct(root):+.0f} %** effective data (valid water "
+             "pixels per second) over the fixed-altitude flight.", "",
+             "## Against the real autopilots", "", _source(SITL), "", *sitl_table(root)]
+    return "\n".join(parts)
+
+
+def readme_block(root: Path = DATA) -> str:
+    camp = _group(CAMPAIGN.runs(root), "scenario", "algorithm")
+    dense = {a: rs for (f, a), rs in camp.items() if f == "dense"}
+    perception = {p: r.runs(root) for p, r in PERCEPTION.items()}
+    sitl = SITL.runs(root)
+    lines = [BEGIN, f"**Simulated** ({SIM}; `make campaign`), dense family, {len(dense['ifds_mpc'])} seeds:", "",
+             *_table(["", *FLIGHT_HEADER],
+                     [[ALGORITHM_NAMES.get(a, a), *_flight_cells(rs)] for a, rs in dense.items()]),
+             f"On the `physical` family (50 unseen seeds, shadows seen only through the shadow predictor) IFDS + "
+             f"MPC + DFAA reaches the goal without entering a shadow in {_pct(perception['world'], 'success')} of "
+             f"flights on the whole river's raster, {_pct(perception['camera'], 'success')} in the camera's "
+             f"footprint and {_pct(perception['image'], 'success')} on shadows segmented from camera frames. DFAA "
+             f"gains {ablation_gain_pct(root):+.0f} % effective data in the narrow family. **On the real "
+             f"SITLs** (ArduPilot calm and in wind, PX4 calm): {int(_col(sitl, 'success').sum())} of {len(sitl)} "
+             "dense and physical missions. Every table: [docs/results.md](docs/results.md).", END]
+    return "\n".join(lines)
+
+
+def with_block(readme: str, block: str) -> str:
+    """``readme`` with its generated block replaced by ``block``."""
+    if BEGIN not in readme or END not in readme:
+        raise ValueError(f"README has no {BEGIN} … {END} block")
+    head, rest = readme.split(BEGIN, 1)
+    return head + block + rest.split(END, 1)[1]
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``README.md docs/results.md``: rewrite both from docs/data; ``--rerun [FOLDER ...]``: fly the simulated
+    results again first (all, or those named; the real-SITL campaign is ``make sitl-campaign``'s)."""
+    args = sys.argv[1:] if argv is None else argv
+    if args and args[0] == "--rerun":
+        for result in (CAMPAIGN, *PERCEPTION.values(), ABLATION):
+            if len(args) == 1 or result.folder in args[1:]:
+                result.rerun(DATA)
+        return
+    if len(args) != 2:
+        raise SystemExit("usage: python -m glintguard_sim.results_doc README.md docs/results.md | --rerun [FOLDER ...]")
+    readme, results = map(Path, args)
+    readme.write_text(with_block(readme.read_text(), readme_block()))
+    results.write_text(results_md())
+
+if __name__ == "__main__":
+    main()
