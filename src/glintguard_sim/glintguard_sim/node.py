@@ -7,11 +7,9 @@ shadows/observed_mask (nav_msgs/OccupancyGrid on the shadow predictor's water gr
 the footprint), or with output:=image a rendered frame on camera/image_raw (sensor_msgs/Image,
 16UC4: green, red, red edge, NIR) and its camera/camera_info. The mission clock starts at the
 stamp of the bridge's first /diagnostics status in phase "commanding" from this namespace, or at
-startup. Until then the shadows stay where they are at t = 0. Parameters:
+startup (glintguard_sim.camera_runtime: the node's ROS-free part). Parameters:
 glintguard_sim.shadow_camera.ShadowCameraConfig, all read-only.
 """
-
-import math
 
 import rclpy
 import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
@@ -21,10 +19,9 @@ from rclpy.node import Node
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 from glintguard_common import ros_image as ri
-from glintguard_common.state import UAVState
-from glintguard_sim.render import ImageRenderer
+from glintguard_sim.camera_runtime import CameraRuntime
 from glintguard_sim.scenario import Scenario
-from glintguard_sim.shadow_camera import ShadowCamera, ShadowCameraConfig
+from glintguard_sim.shadow_camera import ShadowCameraConfig
 
 
 class ShadowCameraNode(Node):
@@ -32,11 +29,9 @@ class ShadowCameraNode(Node):
         super().__init__("shadow_camera")
         self.config = node_params.declare(self, ShadowCameraConfig(), ParameterDescriptor, FloatingPointRange,
                                           IntegerRange, rclpy.Parameter.Type)
-        self.camera = ShadowCamera(Scenario.load(self.config.mission_file), self.config)
-        self.state: UAVState | None = None
-        self.mission_start = self.now() if self.config.clock_start == "startup" else math.nan
-        self.bridge_prefix = self.get_namespace().rstrip("/") + "/"
-        self.renderer = ImageRenderer(self.camera) if self.config.output == "image" else None
+        self.runtime = CameraRuntime(Scenario.load(self.config.mission_file), self.config, self.now(),
+                                     self.get_namespace())
+        self.renderer = self.runtime.renderer
         outputs = (topics.CAMERA_IMAGE, topics.CAMERA_INFO) if self.renderer else (topics.OBSERVED_MASK,)
         self.pubs = {t.name: node_params.publisher(self, t, rclpy) for t in outputs}
         node_params.subscription(self, topics.ODOM, self.on_odom, rclpy, drops="odometry")
@@ -47,37 +42,31 @@ class ShadowCameraNode(Node):
         return self.get_clock().now().nanoseconds * 1e-9
 
     def on_odom(self, msg) -> None:
-        self.state = rc.odometry_to_state(msg)
+        self.runtime.on_pose(rc.odometry_to_state(msg))
 
     def on_diagnostics(self, msg) -> None:
-        if not math.isnan(self.mission_start):
-            return
+        stamp = rc.from_time(msg.header.stamp)
         for status in msg.status:
-            values = {kv.key: kv.value for kv in status.values}
-            if status.name.startswith(self.bridge_prefix) and values.get("phase") == "commanding":
-                self.mission_start = rc.from_time(msg.header.stamp)
-                self.get_logger().info(f"mission clock starts at {self.mission_start:.2f} s ({status.name})")
+            phase = next((kv.value for kv in status.values if kv.key == "phase"), "")
+            if self.runtime.on_bridge_status(status.name, phase, stamp):
+                self.get_logger().info(f"mission clock starts at {stamp:.2f} s ({status.name})")
 
     def on_timer(self) -> None:
-        now, s = self.now(), self.state
-        if s is None or now - s.t > self.config.pose_timeout_s:
-            self.get_logger().warning("no recent pose on uav/odom: no frame", throttle_duration_sec=5.0)
-            return
-        t = 0.0 if math.isnan(self.mission_start) else max(now - self.mission_start, 0.0)
+        now = self.now()
         try:
-            if self.renderer is not None:
-                image = self.renderer.frame(t, s.position, s.yaw).image
-                self.pubs[topics.CAMERA_INFO.name].publish(ri.pinhole_to_camera_info(self.renderer.pinhole, now,
-                                                                                     rc.rclpy_types))
-                self.pubs[topics.CAMERA_IMAGE.name].publish(ri.array_to_image(image, now, rc.rclpy_types, "16UC4"))
-                return
-            frame = self.camera.frame(t, s.position, s.yaw)
+            shot = self.runtime.tick(now)
         except ValueError as err:
             self.get_logger().warning(f"no frame: {err}", throttle_duration_sec=5.0)
             return
-        if frame is not None:
-            grid = self.camera.grid
-            self.pubs[topics.OBSERVED_MASK.name].publish(rc.mask_to_occupancy(frame, grid.origin, grid.cell, now,
+        if shot is None:
+            self.get_logger().warning("no recent pose on uav/odom: no frame", throttle_duration_sec=5.0)
+        elif shot.image is not None:
+            self.pubs[topics.CAMERA_INFO.name].publish(ri.pinhole_to_camera_info(self.renderer.pinhole, now,
+                                                                                 rc.rclpy_types))
+            self.pubs[topics.CAMERA_IMAGE.name].publish(ri.array_to_image(shot.image, now, rc.rclpy_types, "16UC4"))
+        elif shot.mask is not None:
+            grid = self.runtime.camera.grid
+            self.pubs[topics.OBSERVED_MASK.name].publish(rc.mask_to_occupancy(shot.mask, grid.origin, grid.cell, now,
                                                                               rc.rclpy_types))
 
 

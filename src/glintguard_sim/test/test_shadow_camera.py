@@ -70,3 +70,33 @@ def test_bad_poses_and_settings_are_errors(straight_scenario):
         with pytest.raises(ValueError):
             ShadowCameraConfig(**bad)
     assert PAPER_CAMERA.footprint_size_m(100.0) == pytest.approx((120.0, 90.0))
+
+
+def test_the_mission_clock_starts_at_this_uavs_bridge_commanding_and_frames_need_a_recent_pose(straight_scenario):
+    from glintguard_common.state import UAVState
+    from glintguard_sim.camera_runtime import CameraRuntime
+
+    runtime = CameraRuntime(straight_scenario(), ShadowCameraConfig(pose_timeout_s=0.5), now=100.0,
+                            namespace="/uav1")
+    assert runtime.tick(100.0) is None  # no pose yet
+    runtime.on_pose(UAVState(100.0, [300.0, 0.0, 100.0], [10.0, 0.0, 0.0], 0.0))
+    assert runtime.mission_time(120.0) == 0.0  # the shadows wait at t = 0 for the engagement
+    assert not runtime.on_bridge_status("/uav2/sim_bridge: MAVLink bridge", "commanding", 105.0)  # another UAV
+    assert not runtime.on_bridge_status("/uav1/sim_bridge: MAVLink bridge", "takeoff", 106.0)
+    assert runtime.on_bridge_status("/uav1/sim_bridge: MAVLink bridge", "commanding", 107.0)
+    assert not runtime.on_bridge_status("/uav1/sim_bridge: MAVLink bridge", "commanding", 110.0)  # started once
+    assert runtime.mission_time(117.5) == 10.5
+    shot = runtime.tick(100.4)
+    assert shot.image is None and (shot.mask == FREE).any()
+    assert runtime.tick(100.6) is None  # the pose is older than pose_timeout_s
+    runtime.on_pose(UAVState(101.0, [300.0, 0.0, -5.0], [10.0, 0.0, 0.0], 0.0))
+    with pytest.raises(ValueError):  # below the water
+        runtime.tick(101.0)
+
+
+def test_a_startup_clock_starts_with_the_node(straight_scenario):
+    from glintguard_sim.camera_runtime import CameraRuntime
+
+    runtime = CameraRuntime(straight_scenario(), ShadowCameraConfig(clock_start="startup"), now=50.0)
+    assert runtime.mission_time(52.0) == 2.0
+    assert not runtime.on_bridge_status("/sim_bridge: MAVLink bridge", "commanding", 51.0)

@@ -44,7 +44,7 @@ class ExtractionConfig:
     coverage: float = 0.98  # fraction of a component's cells inside its section
     max_area_ratio: float = 1.5  # section area / component area above which it is split
     max_depth: int = 3
-    boxy: bool = False  # also fit the boxy section (p = q = 2); off: it cost the physical family (results.md)
+    boxy: bool = False  # also fit the boxy section (p = q = 2); off: it cost the physical family (docs/history)
     boxy_gain: float = 1.1  # … kept where this much smaller than the ellipse (a rectangle's: 1.18×)
     z_center_m: float = 80.0
     z_semi_axis_m: float = 55.0  # 25–135 m: the 40–120 m flight band with room

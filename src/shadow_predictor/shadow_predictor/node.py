@@ -19,9 +19,7 @@ that cannot be read, is dropped with a warning. Parameters:
 shadow_predictor.segmenter.SegmenterNodeConfig, all read-only.
 """
 
-from datetime import UTC, datetime
 
-import numpy as np
 import rclpy
 import rclpy.executors  # noqa: F401  (node_params.run catches its ExternalShutdownException)
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
@@ -30,12 +28,10 @@ from rclpy.node import Node
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 from glintguard_common import ros_image as ri
-from glintguard_common.geodesy import GeoPoint
-from glintguard_common.superellipsoid import ObstacleArrays
-from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
+from shadow_predictor.core import PredictorNodeConfig
 from shadow_predictor.geojson import obstacles_geojson
 from shadow_predictor.raster import Raster
-from shadow_predictor.site import Site, SunPlace
+from shadow_predictor.runtime import PredictorRuntime
 
 
 class ShadowPredictorNode(Node):
@@ -43,10 +39,8 @@ class ShadowPredictorNode(Node):
         super().__init__("shadow_predictor")
         self.config = node_params.declare(self, PredictorNodeConfig(), ParameterDescriptor, FloatingPointRange,
                                           IntegerRange, rclpy.Parameter.Type)
-        self.core = build_predictor_core(self.config)
-        c = self.config
-        self.site = Site.from_mission(c.mission_file) if c.mission_file else None
-        self.place = self.site.place if self.site else SunPlace(GeoPoint(c.latitude, c.longitude, c.site_altitude_m))
+        self.runtime = PredictorRuntime(self.config)
+        self.site = self.runtime.site
         published = (topics.OBSTACLES, topics.MARKERS) + ((topics.SHADOWS_GEOJSON,) if self.site else ())
         self.pubs = {t.name: node_params.publisher(self, t, rclpy) for t in published}
         if self.site:
@@ -59,34 +53,27 @@ class ShadowPredictorNode(Node):
         """A camera frame into the predictor's observation memory, at its stamp (an unstamped one: now)."""
         frame, origin, cell = rc.occupancy_to_frame(msg)
         stamp = rc.from_time(msg.header.stamp) or self.get_clock().now().nanoseconds * 1e-9
-        self.core.observe(Raster(frame, origin, cell), stamp)
+        self.runtime.on_mask(Raster(frame, origin, cell), stamp)
 
     def on_timer(self) -> None:
         t = self.get_clock().now().nanoseconds * 1e-9
-        c = self.config
         try:
-            when = datetime.fromtimestamp(t + c.time_offset_s, tz=UTC)
-            out = self.core.step(t, self.place.sun(when))
+            out = self.runtime.tick(t)
         except ValueError as err:
             self.get_logger().error(f"prediction skipped: {err}", throttle_duration_sec=5.0)
             return
-        obstacles = ObstacleArrays.from_obstacles(out.obstacles)
-        kinds = [tr.kind for tr in out.tracks]
-        cov = np.zeros((len(out.tracks), 3, 3))
-        for k, tr in enumerate(out.tracks):
-            cov[k, :2, :2] = tr.covariance[:2, :2]
-        horizon = c.predictor.horizon_s
+        obstacles, kinds = out.obstacles, out.kinds
+        horizon = self.config.predictor.horizon_s
         self.pubs[topics.OBSTACLES.name].publish(rc.obstacles_to_msg(obstacles, t, horizon, rc.rclpy_types, kinds,
-                                                                     cov))
+                                                                     out.covariance))
         # the views (RViz's markers, a map's GeoJSON) are built only while something listens to them
         if self.pubs[topics.MARKERS.name].get_subscription_count():
             self.pubs[topics.MARKERS.name].publish(rc.obstacle_markers(obstacles, t, horizon, rc.rclpy_types, kinds))
         if self.site and self.pubs[topics.SHADOWS_GEOJSON.name].get_subscription_count():
             self.pubs[topics.SHADOWS_GEOJSON.name].publish(rc.string(obstacles_geojson(obstacles, self.site.frame,
                                                                                        kinds), rc.rclpy_types))
-        refusal = self.place.refusal(when)
-        if refusal:
-            self.get_logger().error(f"the survey is refused: {refusal}", throttle_duration_sec=60.0)
+        if out.refusal:
+            self.get_logger().error(f"the survey is refused: {out.refusal}", throttle_duration_sec=60.0)
 
 
 class ShadowSegmenterNode(Node):

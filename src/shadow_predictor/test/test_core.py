@@ -72,3 +72,30 @@ def test_tracks_carry_their_kind_and_covariance():
         assert t.covariance.shape == (8, 8)
         np.testing.assert_allclose(t.covariance, t.covariance.T)
         assert np.all(np.linalg.eigvalsh(t.covariance) > 0)
+
+
+def test_the_nodes_runtime_tracks_an_observed_shadow_by_day_and_refuses_the_night():
+    from datetime import UTC, datetime
+
+    from shadow_predictor.core import PredictorNodeConfig
+    from shadow_predictor.runtime import PredictorRuntime
+
+    grid, water = scene()
+    # the node's clock + time_offset_s is the sun's UTC instant: noon and midnight at the paper's site (UTC+8)
+    noon = datetime(2024, 7, 15, 4, 0, tzinfo=UTC).timestamp()
+    x = np.arange(0.0, 301.0, 2.0)
+    river = River(np.stack((x, np.full_like(x, 100.0)), axis=1), np.full(len(x), 60.0))
+    runtime = PredictorRuntime(PredictorNodeConfig(grid_cell_m=1.0, time_offset_s=noon), river)
+    xs, ys = runtime.core.water.centres()
+    gx, gy = np.meshgrid(xs, ys)
+    mask = np.where((gx - 120.0) ** 2 / 15.0 ** 2 + (gy - 100.0) ** 2 / 8.0 ** 2 <= 1, 100, 0).astype(np.int8)
+    for k in range(5):
+        runtime.on_mask(runtime.core.water.like(mask), 0.2 * k)
+        out = runtime.tick(0.2 * k)
+    assert out.refusal == "" and len(out.obstacles) == 1 and out.kinds == ["observed_shadow"]
+    np.testing.assert_allclose(out.obstacles.center[0, :2], [120.0, 100.0], atol=2.0)
+    assert out.covariance.shape == (1, 3, 3) and out.covariance[0, 2].tolist() == [0.0, 0.0, 0.0]
+    night = PredictorRuntime(PredictorNodeConfig(grid_cell_m=1.0, time_offset_s=noon + 12 * 3600.0), river)
+    assert "night" in night.tick(0.0).refusal
+    with pytest.raises(ValueError):  # a mask on another grid
+        runtime.on_mask(Raster(np.zeros((5, 5), dtype=np.int8), (0.0, 0.0), 1.0), 1.0)
