@@ -33,15 +33,11 @@ ifds_planner:
       w_switch: 2.0
       lookahead_m: [10.0, 20.0, 30.0]
       fallback_speed_scale: 0.5
-      hold_fallback_heading: false
       escape: true
       latch_gamma: 4.0
       bank_constraint: true  # the planned path stays over the water, bank_margin_m inside the banks (false: land allowed)
       bank_margin_m: 0.0
       compiled: true
-      refine_rounds: 0
-      refine_samples: 24
-      refine_elite: 4
     # centre_filter_gain < 1 filters each obstacle's centre by id: for a detector without a tracker (the
     # shadow predictor's EKF tracks need none); 0.1 keeps raw σ = 3 m detections smooth (docs/results.md).
     # The margins are the point mass's: the launch file's vehicle:=ardupilot|px4 overrides safety_margin_m and

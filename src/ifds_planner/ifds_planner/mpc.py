@@ -17,10 +17,6 @@ obstacles; the other obstacles keep their base side: the side chosen in an
 earlier cycle once the UAV came close (Γ < latch_gamma), else the natural
 side, away from the obstacle's centre as seen now.
 
-Optionally (``refine_rounds`` > 0, off by default) the grid's winner is refined by the cross-entropy
-method over per-obstacle ρ_k, σ_k and the speed scale (``ifds_planner.refine``). It lowers each cycle's
-cost but not the flown smoothness S, so the grid alone flies.
-
 Fallback when every candidate is infeasible: the escape manoeuvre (``ifds_planner.escape``):
 constant commands in every direction and from a crawl to the top speed, rolled out for 5 s, the one
 that keeps the most clearance from the predicted shadows and then makes the most progress. It is
@@ -28,9 +24,7 @@ what lets the UAV turn back from, or outrun, a cloud shadow that closes the chan
 off, the older fallback: ``fallback_speed_scale`` · V0 (absolute: scaling the current speed would
 halve it at every fallback cycle and stop a lagging real vehicle in front of the shadow) along the
 best-clearance heading, the first-step direction of the candidate with the largest min Γ over the
-window, re-chosen every cycle; ``hold_fallback_heading`` holds the heading chosen when that fallback
-began until a feasible candidate exists again (smoother, but it flies into shadows the re-chosen
-heading avoids). The reactive IFDS-only baseline keeps that older fallback: the escape is a
+window, re-chosen every cycle. The reactive IFDS-only baseline keeps that older fallback: the escape is a
 receding-horizon search of its own. The measurements behind these choices are in
 docs/history/results-2026-12.md.
 """
@@ -59,7 +53,6 @@ from ifds_planner.escape import Escape
 from ifds_planner.ifds import modulate
 from ifds_planner.plan import PlannerStatus, PlanResult, predicted_step
 from ifds_planner.reference import Altitude, CenterlineField
-from ifds_planner.refine import refine
 
 
 @dataclass(frozen=True)
@@ -87,15 +80,11 @@ class MPCConfig:
     w_switch: float = 2.0  # terminal: per parameter changed since the last cycle (tuned)
     lookahead_m: tuple[float, ...] = (10.0, 20.0, 30.0)
     fallback_speed_scale: float = 0.5  # the heading fallback's speed (escape off)
-    hold_fallback_heading: bool = False  # True: hold the heading fallback's first heading (see module doc)
     escape: bool = True  # the fallback is the escape manoeuvre (see module doc); False: the heading fallback
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
     bank_constraint: bool = True  # the planned path stays over the water (critics.BankCritic; False: land allowed)
     bank_margin_m: float = 0.0  # … this far inside the banks
     compiled: bool = True  # the numba cycle (ifds_planner.kernel); False: the numpy reference below
-    refine_rounds: int = 0  # CEM rounds around the grid's winner (ifds_planner.refine); 0: the grid only
-    refine_samples: int = 24  # candidates per round
-    refine_elite: int = 4  # the cheapest kept to move the distribution
 
     def __post_init__(self) -> None:
         if not 1 <= self.horizon <= 200:
@@ -110,12 +99,9 @@ class MPCConfig:
             raise ValueError("ρ, σ and their candidate grids must be positive and non-empty")
         if not 0 < self.fallback_speed_scale <= 1 or self.max_obstacles < 1 or self.enumerated_sides < 0:
             raise ValueError("invalid fallback_speed_scale, max_obstacles or enumerated_sides")
-        if self.refine_rounds < 0 or self.refine_samples < 1 or not 1 <= self.refine_elite <= self.refine_samples:
-            raise ValueError("refine_rounds must be >= 0 and 1 <= refine_elite <= refine_samples")
 
 
 TIE = 1e-9  # relative: costs (or clearances) this close are equal (IfdsMpcPlanner.choose)
-REFINE_SEED = 20261216  # the refinement's draws: reproducible flights
 
 
 def obstacle_on_left(position: np.ndarray, heading: np.ndarray, centers: np.ndarray) -> np.ndarray:
@@ -164,17 +150,11 @@ class IfdsMpcPlanner:
         self._grids: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None
-        self._fallback_dir: np.ndarray | None = None
-        self._rng = np.random.default_rng(REFINE_SEED)
-        self._refined: dict | None = None  # the last cycle's refined parameters and their obstacles' ids
 
     def reset(self) -> None:
         self._sides.clear()
         self._last = None
-        self._fallback_dir = None
         self._escape.reset()
-        self._rng = np.random.default_rng(REFINE_SEED)
-        self._refined = None
 
     # -- candidates -----------------------------------------------------------------
     def _ranked(self, position: np.ndarray, obs: ObstacleArrays) -> ObstacleArrays:
@@ -326,11 +306,8 @@ class IfdsMpcPlanner:
         k = self.config.max_obstacles
         obs, others = near.subset(slice(0, k)), near.subset(slice(k, None))
 
-        def evaluate(candidates: dict[str, np.ndarray]) -> Evaluation:
-            return self._checked(state, self.evaluate(state, obs, candidates, altitude), others)
-
         params = self.candidates(state, obs)
-        roll = evaluate(params)
+        roll = self._checked(state, self.evaluate(state, obs, params, altitude), others)
         cost = roll.cost
         best, feasible = self.choose(roll)
         scale = 1.0 if feasible else self.config.fallback_speed_scale
@@ -342,27 +319,12 @@ class IfdsMpcPlanner:
                 self._sides[int(oid)] = float(params["theta"][best, j])
         env = self.envelope
         vel, path, best_cost = roll.velocities[best, 1], roll.positions[best], float(cost[best])
-        c = self.config
-        if feasible and self.optimise and c.refine_rounds and len(obs):
-            last = self._refined if self._refined is not None and np.array_equal(self._refined["ids"], obs.ids) \
-                else None
-            won = refine(evaluate, params, best, best_cost, self._rng,
-                         c.refine_rounds, c.refine_samples, c.refine_elite, max(c.speed_scales), last)
-            self._refined = None
-            if won is not None:
-                cand, ev, i = won
-                vel, path, best_cost = ev.velocities[i, 1], ev.positions[i], float(ev.cost[i])
-                self._refined = {"ids": obs.ids.copy(), "rho": cand["rho"][0], "sigma": cand["sigma"][0],
-                                 "speed": float(cand["speed"][0])}
         if feasible:
-            self._fallback_dir = None
             self._escape.reset()
-        elif c.escape:
+        elif self.config.escape:
             vel, path = self._escape.plan(state, near, self.field(state.position[None], altitude=altitude)[0])
         else:  # fallback_speed_scale·V0, not of the current speed: repeated fallbacks must not stop the UAV
-            if self._fallback_dir is None or not self.config.hold_fallback_heading:
-                self._fallback_dir = vel / max(float(np.linalg.norm(vel)), 1e-9)
-            vel = self._fallback_dir * (scale * env.cruise_speed)
+            vel = vel / max(float(np.linalg.norm(vel)), 1e-9) * (scale * env.cruise_speed)
         yaw = float(np.arctan2(vel[1], vel[0]))
         turn = float(wrap_angle(yaw - np.arctan2(state.velocity[1], state.velocity[0]))) / env.dt
         setpoint = Setpoint(state.t + env.dt, state.position + vel * env.dt, vel, yaw,

@@ -193,21 +193,6 @@ def test_random_initial_path_meets_eq_3_6(goal):
     assert np.linalg.norm(field(path[:1])) == pytest.approx(10.0)
 
 
-def test_fallback_can_hold_its_heading_while_infeasible(straight_river):
-    planner = IfdsMpcPlanner(CenterlineField(straight_river), ENV,
-                             MPCConfig(escape=False, hold_fallback_heading=True))
-    first = None
-    for k, y in enumerate((0.0, 3.0, -3.0)):  # the wall jitters sideways, as under perception noise
-        wall = SuperEllipsoid(center=[112.0, y, 80.0], semi_axes=[3.0, 400.0, 200.0], velocity=[-15.0, 0, 0])
-        result = planner.plan(state(), ObstacleArrays.from_obstacles([wall]))
-        assert result.status.fallback_active
-        direction = result.setpoint.velocity / np.linalg.norm(result.setpoint.velocity)
-        first = direction if k == 0 else first
-        np.testing.assert_allclose(direction, first)
-    planner.plan(state(), ObstacleArrays.from_obstacles([]))  # feasible again: the hold is released
-    assert planner._fallback_dir is None
-
-
 def test_mpc_rollouts_fly_the_dfaa_command_and_stay_in_the_band(straight_river):
     from glintguard_common.state import AltitudeCommand
 
