@@ -5,7 +5,8 @@
 #               that venv, the rclpy tests against a real ROS 2 Jazzy (make test-ros, tools/ros-test)
 #               then the image built and a flight across containers (make test-containers)
 #   make bench  speed targets (MPC step, scaling in N and K) and the suite's onboard footprint
-#   make docs   the generated docs (docs/parameters.md) rewritten from the code
+#   make docs   the generated docs rewritten: docs/results.md and README's results from docs/data, docs/parameters.md
+#               from the code (make results-data flies the simulated results in docs/data again: about 35 min on 2 cores)
 #   make image  the container image glintguard:jazzy, built offline (docs/containers.md)
 #   make campaign  the full Monte Carlo campaign (dense + sparse, 50 seeds, 3 algorithms)
 #   make sitl-campaign  dense missions against the real ArduPilot / PX4 SITLs, compared with the simulation
@@ -22,7 +23,7 @@ JSTAMP := $(JAZZY)/.installed
 PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_altitude src/sim_bridge src/glintguard_sim \
           src/glintguard_bringup
 
-.PHONY: demo test test-jazzy test-ros test-ros-sitl test-containers image typecheck bench docs campaign sitl-campaign \
+.PHONY: demo test test-jazzy test-ros test-ros-sitl test-containers image typecheck bench docs results-data campaign sitl-campaign \
 	site-flights tune clean
 
 $(STAMP): requirements-dev.txt $(wildcard src/*/setup.py)
@@ -86,6 +87,10 @@ bench: $(STAMP) $(JSTAMP)
 # the docs generated from the code and committed data; a test fails when one is stale
 docs: $(STAMP)
 	$(PY) -m glintguard_bringup.parameters_doc docs/parameters.md
+	$(PY) -m glintguard_sim.results_doc README.md docs/results.md
+
+results-data: $(STAMP)
+	time $(PY) -m glintguard_sim.results_doc --rerun
 
 # the image glintguard:jazzy with nothing pulled from a registry (docs/containers.md)
 image:

@@ -59,8 +59,10 @@ PERCEPTION_NAMES = {"world": "the whole river's raster", "camera": "the camera's
 
 
 def _group(rows: list[dict], *keys: str) -> dict[tuple, list[dict]]:
+    """The rows by their values of ``keys``, in the order first seen (algorithms as ALGORITHM_NAMES lists)."""
     out: dict[tuple, list[dict]] = {}
-    for r in rows:
+    order = list(ALGORITHM_NAMES)
+    for r in sorted(rows, key=lambda r: order.index(r["algorithm"]) if r.get("algorithm") in order else 0):
         out.setdefault(tuple(r[k] for k in keys), []).append(r)
     return out
 
@@ -98,7 +100,8 @@ def campaign_tables(root: Path) -> list[str]:
                           f"{_col(rs, 'mean_coverage_ratio').mean():.3f}",
                           f"{_col(rs, 'effective_data_mpx_s').mean():.3f} Mpx/s",
                           f"{_col(rs, 'mean_step_ms').mean():.2f} ms"] for (a,), rs in by_algorithm.items()])
-    return lines
+    return lines + ["*The cycle is the planner's mean computation time per 10 Hz step, on this 2-core machine with "
+                    "two flights at once.*", ""]
 
 
 def perception_table(root: Path) -> list[str]:
@@ -162,7 +165,7 @@ def readme_block(root: Path = DATA) -> str:
     dense = {a: rs for (f, a), rs in camp.items() if f == "dense"}
     perception = {p: r.runs(root) for p, r in PERCEPTION.items()}
     sitl = SITL.runs(root)
-    lines = [BEGIN, f"**Simulated** ({SIM}; `make campaign`), dense family, {len(dense['ifds_mpc'])} seeds:", "",
+    lines = [BEGIN, f"**In {SIM}** (`make campaign`), the dense family, {len(dense['ifds_mpc'])} seeds:", "",
              *_table(["", *FLIGHT_HEADER],
                      [[ALGORITHM_NAMES.get(a, a), *_flight_cells(rs)] for a, rs in dense.items()]),
              f"On the `physical` family (50 unseen seeds, shadows seen only through the shadow predictor) IFDS + "
