@@ -1,9 +1,9 @@
 # glintguard — the two commands of README.md, plus benchmarks.
 #   make demo   create .venv, install, run the main job (dense family, 10 seeds, 3 algorithms)
-#   make test   create .venv, install, lint and run the whole test suite; then the core tests again in
-#               .venv-jazzy with Ubuntu 24.04's numpy 1.26 / scipy 1.11 (constraints-jazzy.txt); then, in
-#               that venv, the rclpy tests against a real ROS 2 Jazzy (make test-ros, tools/ros-test)
-#               then the image built and a flight across containers (make test-containers)
+#   make test   create .venv and .venv-jazzy (Ubuntu 24.04's numpy 1.26 / scipy 1.11, constraints-jazzy.txt),
+#               lint, and run every test side by side where it can (tools/test-all): the core tests in both
+#               venvs and mypy, the rclpy tests against a real ROS 2 Jazzy (make test-ros, tools/ros-test),
+#               the image built and a flight across containers (make test-containers)
 #   make bench  speed targets (MPC step, scaling in N and K) and the suite's onboard footprint
 #   make docs   the generated docs rewritten: docs/results.md and README's results from docs/data, docs/parameters.md
 #               from the code (make results-data flies the simulated results in docs/data again: about 35 min on 2 cores)
@@ -35,13 +35,10 @@ $(STAMP): requirements-dev.txt $(wildcard src/*/setup.py)
 demo: $(STAMP)
 	$(VENV)/bin/glintguard demo --out out/demo
 
-test: $(STAMP)
-	$(VENV)/bin/ruff check .
-	$(PY) -m pytest -m "not ros"
-	$(MAKE) typecheck
-	$(MAKE) test-jazzy
-	$(MAKE) test-ros
-	$(MAKE) test-containers
+# tools/test-all: ruff; the image built in the background; the real-time core tests beside the CPU-bound ones,
+# the numpy 1.26 run and mypy; then the rclpy tests; then the container tests
+test: $(STAMP) $(JSTAMP)
+	bash tools/test-all
 
 $(TYPED)/.installed: requirements-typecheck.txt
 	$(PYTHON) -m venv $(TYPED)

@@ -31,7 +31,7 @@ from sim_bridge.safety import Geofence
 
 from .sitl_harness import Commander, GroundStation, Proxy, entry_speed, finite, horizontal_drift
 
-pytestmark = pytest.mark.live
+pytestmark = [pytest.mark.live, pytest.mark.sitl]
 AVAILABLE = sitl.available()
 HOLD = {"px4": "AUTO.LOITER", "ardupilot": "LOITER"}
 COMMAND = {"px4": "OFFBOARD", "ardupilot": "GUIDED"}

@@ -21,7 +21,7 @@ from glintguard_sim.fly import FlyConfig, fly
 from glintguard_sim.mission.build import ImportOptions, build_mission
 from glintguard_sim.mission.sources import read_source
 
-pytestmark = pytest.mark.live
+pytestmark = [pytest.mark.live, pytest.mark.sitl]
 SITE = Path(__file__).resolve().parents[1] / "examples" / "site"
 AVAILABLE = sitl.available()
 

@@ -10,6 +10,7 @@ its command into its folder. What was measured before, with its dates, is in doc
 from __future__ import annotations
 
 import csv
+import json
 import shlex
 import shutil
 import sys
@@ -137,6 +138,22 @@ def sitl_table(root: Path) -> list[str]:
                    "the calibrated simulation of the same seeds"], rows)
 
 
+def sitl_budget(root: Path) -> str:
+    """The real SITLs' flight times against the calibrated simulation and the margins their measured tracking
+    error asks for (``sitl-campaign``'s summary.csv, ``tracking-budget``'s margins.json)."""
+    with open(root / SITL.folder / "summary.csv", newline="") as f:
+        groups = list(csv.DictReader(f))
+    within, runs = (sum(int(g[k]) for g in groups) for k in ("within_20pct", "runs"))
+    m = json.loads((root / SITL.folder / "margins.json").read_text())
+    ap, px = m["ardupilot calm"], m["px4 calm"]
+    low, high = sorted((ap["safety_margin_m"], px["safety_margin_m"]))
+    rlow, rhigh = sorted((ap["replan_distance_m"], px["replan_distance_m"]))
+    return (f"The flight time was within 20 % of the calibrated simulation in {within} of {runs}. The autopilots' "
+            f"measured cross-track tracking error (99th percentile {ap['cross_track_m']:.1f} m ArduPilot calm, "
+            f"{px['cross_track_m']:.1f} m PX4) asks for a {low:.1f}–{high:.1f} m safety margin and a "
+            f"{rlow:.1f}–{rhigh:.1f} m re-anchor distance ([docs/bridge.md](docs/bridge.md)).")
+
+
 def _source(result: Result) -> str:
     return f"*{result.where}: `{result.command} --out docs/data/{result.folder}`.*"
 
@@ -174,7 +191,8 @@ def readme_block(root: Path = DATA) -> str:
              f"footprint and {_pct(perception['image'], 'success')} on shadows segmented from camera frames. DFAA "
              f"gains {ablation_gain_pct(root):+.0f} % effective data in the narrow family. **On the real "
              f"SITLs** (ArduPilot calm and in wind, PX4 calm): {int(_col(sitl, 'success').sum())} of {len(sitl)} "
-             "dense and physical missions. Every table: [docs/results.md](docs/results.md).", END]
+             f"dense and physical missions. {sitl_budget(root)} Every table: [docs/results.md](docs/results.md).",
+             END]
     return "\n".join(lines)
 
 

@@ -17,7 +17,7 @@ from glintguard_common.geodesy import WGS84
 from glintguard_sim.cli import main
 from glintguard_sim.closed_loop import SimConfig
 from glintguard_sim.fly import FlyConfig, at_time, fly
-from glintguard_sim.mission.build import END_CLEARANCE_M
+from glintguard_sim.mission.build import GOAL_CLEARANCE_M, START_CLEARANCE_M
 from glintguard_sim.scenario import Scenario, generate
 from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore
 from shadow_predictor.site import SunPlace
@@ -90,8 +90,8 @@ def test_the_site_gets_its_sun_and_water_altitude_and_clear_ends(tmp_path):
     assert mission.site.origin.alt_amsl == pytest.approx(22.0, abs=0.05)  # make_site.py's water surface
     sun = mission.world.sun
     assert 60.0 < sun.azimuth_deg < 100.0 and 20.0 < sun.elevation_deg < 40.0  # a May morning, facing east
-    for end in (mission.start, mission.goal):
-        assert mission.world.distance_to_shadow(end[:2], 0.0) >= END_CLEARANCE_M
+    for end, clearance in ((mission.start, START_CLEARANCE_M), (mission.goal, GOAL_CLEARANCE_M)):
+        assert mission.world.distance_to_shadow(end[:2], 0.0) >= clearance
 
 
 def test_ends_clear_of_any_shadow_stay_where_they_were_drawn(tmp_path, capsys):

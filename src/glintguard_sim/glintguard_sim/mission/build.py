@@ -25,6 +25,7 @@ from shapely.validation import explain_validity
 
 from glintguard_common.geodesy import GeoPoint, LocalFrame
 from glintguard_common.river import River
+from glintguard_common.vehicle_model import CLEARANCE_M, TRACKING_P99_M
 from glintguard_sim.mission.dsm import relative_heights, resample_dsm
 from glintguard_sim.mission.geometry import GeoRiver, MissionError
 from glintguard_sim.physical import CELL_M, PhysicalWorld
@@ -37,7 +38,11 @@ SPACING_M = 2.0  # centreline vertex spacing, as the generated rivers
 MIN_SURVEY_M = 100.0  # the planner needs this much river between start and goal (its horizon is ~50 m)
 GOAL_RADIUS_M = 15.0
 DEFAULT_ALTITUDE_M = 100.0  # the paper's survey altitude, without --survey-altitude or the plan's
-END_CLEARANCE_M = 12.0  # start and goal keep this far from the predicted shadow (the planner's margin + 6 m)
+START_CLEARANCE_M = 12.0  # the start keeps this far from the predicted shadow (the planner's margin + 6 m)
+# the goal, so far that its whole arrival circle lies outside every vehicle's margin: a goal nearer the shadow is
+# approached head-on at cruise speed while the MPC's rollouts reach beyond it into the margin, so an autopilot
+# running a few metres behind its targets meets an infeasible cycle short of the circle and is led away
+GOAL_CLEARANCE_M = GOAL_RADIUS_M + CLEARANCE_M + max(TRACKING_P99_M.values())
 BANK_MARGIN_M = 60.0  # the grid and the DSM cover the water and this much of its banks
 
 
@@ -98,8 +103,8 @@ def build_mission(river: GeoRiver, opts: ImportOptions, log=print) -> Scenario:
     if site.refusal():  # not flyable at this time (the fly refuses): the ends stay where they were drawn
         start_xy, goal_xy = np.array(start.coords[0]), np.array(goal.coords[0])
     else:
-        start_xy = _clear(world, survey, s_start, +1.0, "start", log, src)
-        goal_xy = _clear(world, survey, s_goal, -1.0, "goal", log, src)
+        start_xy = _clear(world, survey, s_start, +1.0, "start", START_CLEARANCE_M, log, src)
+        goal_xy = _clear(world, survey, s_goal, -1.0, "goal", GOAL_CLEARANCE_M, log, src)
     altitude = next((a for a in (opts.survey_altitude_m, river.altitude_m) if a is not None), DEFAULT_ALTITUDE_M)
     if not (np.isfinite(altitude) and altitude > 0):
         raise MissionError(f"{src}: the survey altitude must be a positive number of metres above the water, "
@@ -162,8 +167,9 @@ def _resample(line: LineString) -> LineString:
     return LineString([line.interpolate(d).coords[0] for d in np.append(s, line.length)])
 
 
-def _clear(world: PhysicalWorld, river: River, s: float, step: float, name: str, log, src: str) -> np.ndarray:
-    """The point nearest the centreline at ``s`` that keeps ``END_CLEARANCE_M`` from the predicted
+def _clear(world: PhysicalWorld, river: River, s: float, step: float, name: str, clearance_m: float, log,
+           src: str) -> np.ndarray:
+    """The point nearest the centreline at ``s`` that keeps ``clearance_m`` from the predicted
     shadow: across the river first, then along it in the direction of ``step`` (the planner can
     neither start nor finish inside a shadow)."""
     for k in range(int(river.length / 2.0)):
@@ -176,9 +182,9 @@ def _clear(world: PhysicalWorld, river: River, s: float, step: float, name: str,
         reach = 2.0 * np.arange(int(0.35 * half) + 1)  # 0, ±2 m, ... within 70 % of the half-width
         for off in sorted(np.concatenate((reach, -reach[1:])), key=abs):
             q = p + off * normal
-            if world.on_water(q[None])[0] and world.distance_to_shadow(q, 0.0) >= END_CLEARANCE_M:
+            if world.on_water(q[None])[0] and world.distance_to_shadow(q, 0.0) >= clearance_m:
                 if k or abs(off) > 1e-9:
-                    log(f"the {name} lies within {END_CLEARANCE_M:.0f} m of the predicted shadow at the mission's "
+                    log(f"the {name} lies within {clearance_m:.0f} m of the predicted shadow at the mission's "
                         f"time: moved {2.0 * k:.0f} m along the river and {abs(off):.0f} m across it")
                 return q
     raise MissionError(f"{src}: the river has no {name} clear of the predicted shadow at the mission's time: "
