@@ -84,10 +84,10 @@ bench: $(STAMP) $(JSTAMP)
 # the docs generated from the code and committed data; a test fails when one is stale
 docs: $(STAMP)
 	$(PY) -m glintguard_bringup.parameters_doc docs/parameters.md
-	$(PY) -m glintguard_sim.results_doc README.md docs/results.md
+	$(PY) -m glintguard_sim.experiments.results_doc README.md docs/results.md
 
 results-data: $(STAMP)
-	time $(PY) -m glintguard_sim.results_doc --rerun
+	time $(PY) -m glintguard_sim.experiments.results_doc --rerun
 
 # the image glintguard:jazzy with nothing pulled from a registry (docs/containers.md)
 image:

@@ -13,8 +13,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from glintguard_sim.closed_loop import SimConfig, run_episode  # noqa: E402
-from glintguard_sim.scenario import generate  # noqa: E402
+from glintguard_sim.flight.closed_loop import SimConfig, run_episode  # noqa: E402
+from glintguard_sim.world.scenario import generate  # noqa: E402
 
 
 def main() -> None:

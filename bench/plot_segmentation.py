@@ -15,8 +15,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from glintguard_sim.image_shadows import ImagePerception, centreline_poses  # noqa: E402
-from glintguard_sim.scenario import generate  # noqa: E402
+from glintguard_sim.perception.image_shadows import ImagePerception, centreline_poses  # noqa: E402
+from glintguard_sim.world.scenario import generate  # noqa: E402
 from shadow_predictor.segmentation import SHADOW  # noqa: E402
 
 

@@ -5,7 +5,7 @@ quoted in docs/perception.md.
 
 Physical-family worlds (default seeds 100–119: the segmentation was tuned on seeds 0–9), flown
 along the centreline at 10 m/s with a frame every 10 m; each condition changes the renderer
-(glintguard_sim.render.RenderConfig), the altitude or what the segmenter is told. IoU over the water
+(glintguard_sim.perception.render.RenderConfig), the altitude or what the segmenter is told. IoU over the water
 cells each frame knows. The real-camera effects' strengths are argued in docs/perception.md.
 """
 
@@ -16,9 +16,9 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from glintguard_sim.image_shadows import Score, survey_iou
-from glintguard_sim.render import RenderConfig
-from glintguard_sim.scenario import generate
+from glintguard_sim.perception.image_shadows import Score, survey_iou
+from glintguard_sim.perception.render import RenderConfig
+from glintguard_sim.world.scenario import generate
 from shadow_predictor.segmentation import SegmentationConfig
 
 OUT = Path(__file__).resolve().parents[1] / "docs" / "data" / "segmentation_iou.md"

@@ -13,9 +13,9 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from glintguard_sim import sitl
-from glintguard_sim.closed_loop import SimConfig
-from glintguard_sim.fly import FlyConfig, fly
+from glintguard_sim.flight.closed_loop import SimConfig
+from glintguard_sim.live import sitl
+from glintguard_sim.live.fly import FlyConfig, fly
 from glintguard_sim.mission.build import ImportOptions, build_mission
 from glintguard_sim.mission.sources import read_source
 

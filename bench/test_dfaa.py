@@ -10,7 +10,7 @@ from dfaa_altitude.core import DfaaCore, DfaaCoreConfig
 from dfaa_altitude.kernel import warm_up
 from glintguard_common.camera import PAPER_CAMERA
 from glintguard_common.state import UAVState
-from glintguard_sim.scenario import generate
+from glintguard_sim.world.scenario import generate
 
 
 @pytest.mark.parametrize("compiled", [True, False], ids=["compiled", "numpy"])

@@ -1,12 +1,12 @@
-"""Camera frames: rendering one (glintguard_sim.render) and segmenting it into an observed mask
+"""Camera frames: rendering one (glintguard_sim.perception.render) and segmenting it into an observed mask
 (shadow_predictor.segmentation), the paper camera binned by 4 (200 × 150 px, 4 bands) at 100 m over a
 physical-family world. Both run every frame, at 5 Hz: the segmenter (onboard) within half the 200 ms
 period, the renderer (the simulated camera) within the period."""
 
 import pytest
 
-from glintguard_sim.image_shadows import ImagePerception, centreline_poses
-from glintguard_sim.scenario import generate
+from glintguard_sim.perception.image_shadows import ImagePerception, centreline_poses
+from glintguard_sim.world.scenario import generate
 
 
 @pytest.fixture(scope="module")

@@ -20,8 +20,8 @@ from dataclasses import replace
 
 import numpy as np
 
-from glintguard_sim.campaign import Job, default_workers, run_jobs
-from glintguard_sim.closed_loop import SimConfig
+from glintguard_sim.experiments.campaign import Job, default_workers, run_jobs
+from glintguard_sim.flight.closed_loop import SimConfig
 from ifds_planner.baselines import IFDSConfig, PIDConfig
 from ifds_planner.mpc import MPCConfig
 

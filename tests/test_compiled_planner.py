@@ -17,8 +17,8 @@ import pytest
 from glintguard_common.river import River
 from glintguard_common.state import AltitudeCommand, FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
-from glintguard_sim.closed_loop import SimConfig, run_episode
-from glintguard_sim.scenario import generate
+from glintguard_sim.flight.closed_loop import SimConfig, run_episode
+from glintguard_sim.world.scenario import generate
 from ifds_planner import kernel
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.reference import CenterlineField

@@ -1,5 +1,5 @@
-"""docs/results.md and README's results block are what glintguard_sim.results_doc makes of the committed runs
-(``make docs``), and the rows say what the tables say when read without it."""
+"""docs/results.md and README's results block are what glintguard_sim.experiments.results_doc makes of the
+committed runs (``make docs``), and the rows say what the tables say when read without it."""
 
 import csv
 import re
@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from glintguard_sim import results_doc as rd
+from glintguard_sim.experiments import results_doc as rd
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "docs" / "data"

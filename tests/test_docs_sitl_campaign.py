@@ -6,7 +6,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from glintguard_common.vehicle_model import TRACKING_P99_M, planner_margins
-from glintguard_sim.closed_loop import SimConfig
+from glintguard_sim.flight.closed_loop import SimConfig
 
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "docs" / "data" / "sitl-campaign"

@@ -120,3 +120,19 @@ def test_a_packages_tests_import_only_what_it_stands_on(package):
 @pytest.mark.parametrize("package", sorted(PACKAGES))
 def test_setup_py_requires_no_project_package_its_manifest_does_not(package):
     assert _setup_requires(package) <= _manifest_depends(package)
+
+
+def test_glintguard_sim_s_subpackages_stand_in_layers():
+    """Collapsed to glintguard_sim's subpackages and top-level modules (world, perception, flight, experiments,
+    live, bags, mission, cli, node), the imports still form no circle: each part stands on those below it."""
+    modules = _modules()
+
+    def part(name: str) -> str:
+        return ".".join(name.split(".")[:2])
+
+    graph: dict[str, set[str]] = {}
+    for m, f in modules.items():
+        if m.startswith("glintguard_sim."):
+            graph.setdefault(part(m), set()).update(
+                part(i) for i in _imports(f) if i in modules and i.startswith("glintguard_sim.") and part(i) != part(m))
+    assert len(graph) > 5 and _cycles(graph) == []

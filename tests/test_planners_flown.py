@@ -1,4 +1,4 @@
-"""The planners flown closed-loop by the simulator's point-mass vehicle (glintguard_sim.vehicle): behaviour
+"""The planners flown closed-loop by the simulator's point-mass vehicle (glintguard_sim.flight.vehicle): behaviour
 that only shows over many cycles. Here, not in ifds_planner's tests, which import nothing above that package."""
 
 import numpy as np
@@ -7,7 +7,7 @@ import pytest
 from glintguard_common.river import River
 from glintguard_common.state import FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays
-from glintguard_sim.vehicle import PointMassVehicle
+from glintguard_sim.flight.vehicle import PointMassVehicle
 from ifds_planner.baselines import PidPlanner, ifds_only_planner
 from ifds_planner.mpc import IfdsMpcPlanner
 from ifds_planner.reference import CenterlineField

@@ -23,10 +23,10 @@ import time
 import numpy as np
 import pytest
 
-from glintguard_sim import sitl
-from glintguard_sim.closed_loop import SimConfig
-from glintguard_sim.fly import FlyConfig, fly
-from glintguard_sim.sitl_campaign import Flight
+from glintguard_sim.flight.closed_loop import SimConfig
+from glintguard_sim.live import sitl
+from glintguard_sim.live.fly import FlyConfig, fly
+from glintguard_sim.live.sitl_campaign import Flight
 from sim_bridge.safety import Geofence
 
 from .sitl_harness import Commander, GroundStation, Proxy, entry_speed, finite, horizontal_drift

@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 from shapely.geometry import shape
 
-from glintguard_sim import sitl
-from glintguard_sim.closed_loop import SimConfig
-from glintguard_sim.fly import FlyConfig, fly
+from glintguard_sim.flight.closed_loop import SimConfig
+from glintguard_sim.live import sitl
+from glintguard_sim.live.fly import FlyConfig, fly
 from glintguard_sim.mission.build import ImportOptions, build_mission
 from glintguard_sim.mission.sources import read_source
 

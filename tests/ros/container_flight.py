@@ -22,8 +22,9 @@ import pytest
 rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced: make test-ros runs these")
 
 from glintguard_common import topics  # noqa: E402
-from glintguard_sim import metrics, sitl  # noqa: E402
-from glintguard_sim.scenario import generate  # noqa: E402
+from glintguard_sim.live import sitl  # noqa: E402
+from glintguard_sim.world import metrics  # noqa: E402
+from glintguard_sim.world.scenario import generate  # noqa: E402
 
 from .flight import ENGAGE_S, SUN_UTC, full, listen, rate_hz  # noqa: E402
 

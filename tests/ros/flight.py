@@ -21,7 +21,7 @@ from launch.launch_description_sources import PythonLaunchDescriptionSource
 
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
-from glintguard_sim.scenario import Scenario, generate
+from glintguard_sim.world.scenario import Scenario, generate
 
 NAMESPACE = "/uav1"
 SUN_UTC = "2024-07-15T04:00:00"  # noon at the site: the predictor's sun is up (the physical family: its own)
@@ -94,7 +94,7 @@ class Flight:
                                       # longer while every node of the graph shuts down on 2 cores
                                       sigterm_timeout="15")]
         else:  # a real SITL, booted to armable before the suite starts
-            from glintguard_sim import sitl
+            from glintguard_sim.live import sitl
 
             start = sitl.start_ardupilot if self.autopilot == "ardupilot" else sitl.start_px4
             self.sitl = start(self.out / "sitl")
@@ -195,7 +195,7 @@ def vehicle_target_times(target_log: Path, modes: tuple[str, ...] = ("GUIDED",))
 
 def setpoint_rows(bag: Path, topic: str) -> np.ndarray:
     """(stamp, x, y, z, vx, vy, vz) of every setpoint on ``topic`` of a bag."""
-    from glintguard_sim.bags import read_bag
+    from glintguard_sim.bags.rosbag import read_bag
 
     rows = [(rc.from_time(m.header.stamp), *rc.xyz(m.position), *rc.xyz(m.velocity))
             for _, _, m in read_bag(bag, (topic,))]
@@ -204,7 +204,7 @@ def setpoint_rows(bag: Path, topic: str) -> np.ndarray:
 
 def altitude_rows(bag: Path, topic: str) -> np.ndarray:
     """(stamp, target altitude, active) of every altitude command on ``topic`` of a bag."""
-    from glintguard_sim.bags import read_bag
+    from glintguard_sim.bags.rosbag import read_bag
 
     rows = [(rc.from_time(m.header.stamp), m.target_altitude, m.active) for _, _, m in read_bag(bag, (topic,))]
     return np.array(rows, dtype=float).reshape(-1, 3)

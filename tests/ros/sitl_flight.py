@@ -17,7 +17,8 @@ rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced:
 launch_testing = pytest.importorskip("launch_testing", reason="launch_testing comes with ROS 2")
 AUTOPILOT = os.environ.get("GLINTGUARD_ROS_SITL", "ardupilot")
 
-from glintguard_sim import metrics, sitl  # noqa: E402
+from glintguard_sim.live import sitl  # noqa: E402
+from glintguard_sim.world import metrics  # noqa: E402
 
 from .flight import Flight, assert_clean_exits, heard_to_the_goal, rate_hz  # noqa: E402
 

@@ -12,7 +12,7 @@ rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced:
 
 from glintguard_common import ros_convert as rc  # noqa: E402
 from glintguard_common import topics  # noqa: E402
-from glintguard_sim.bags import read_bag  # noqa: E402
+from glintguard_sim.bags.rosbag import read_bag  # noqa: E402
 
 from .graph import Driver, ros2, wait_for  # noqa: E402
 

@@ -15,7 +15,7 @@ rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced:
 launch_testing = pytest.importorskip("launch_testing", reason="launch_testing comes with ROS 2")
 
 from glintguard_common import topics  # noqa: E402
-from glintguard_sim import metrics  # noqa: E402
+from glintguard_sim.world import metrics  # noqa: E402
 
 from .flight import (  # noqa: E402
     Flight,

@@ -14,8 +14,8 @@ rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced:
 launch_testing = pytest.importorskip("launch_testing", reason="launch_testing comes with ROS 2")
 
 from glintguard_common import topics  # noqa: E402
-from glintguard_sim.bags import read_bag  # noqa: E402
-from glintguard_sim.image_shadows import Score  # noqa: E402
+from glintguard_sim.bags.rosbag import read_bag  # noqa: E402
+from glintguard_sim.perception.image_shadows import Score  # noqa: E402
 
 from .flight import Flight, assert_clean_exits, full, heard_to_the_goal, rate_hz  # noqa: E402
 

@@ -20,7 +20,7 @@ import pytest
 rclpy = pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced: make test-ros runs these")
 launch_testing = pytest.importorskip("launch_testing", reason="launch_testing comes with ROS 2")
 
-from glintguard_sim import metrics  # noqa: E402
+from glintguard_sim.world import metrics  # noqa: E402
 
 from .flight import ENGAGE_S, Flight, assert_clean_exits, listen  # noqa: E402
 

@@ -23,7 +23,7 @@ from glintguard_common import topics  # noqa: E402
 from glintguard_sim.mission.build import ImportOptions, build_mission  # noqa: E402
 from glintguard_sim.mission.legs import water_polygon  # noqa: E402
 from glintguard_sim.mission.sources import read_source  # noqa: E402
-from glintguard_sim.scenario import generate  # noqa: E402
+from glintguard_sim.world.scenario import generate  # noqa: E402
 from ifds_planner.legs import ARRIVAL_M  # noqa: E402
 
 from .flight import Flight, assert_clean_exits, heard_to_the_goal  # noqa: E402

@@ -31,8 +31,8 @@ from glintguard_common.camera import PAPER_CAMERA  # noqa: E402
 from glintguard_common.pinhole import Pinhole  # noqa: E402
 from glintguard_common.state import Setpoint, UAVState  # noqa: E402
 from glintguard_msgs.msg import ShadowObstacle, ShadowObstacleArray  # noqa: E402
-from glintguard_sim.scenario import generate  # noqa: E402
-from glintguard_sim.shadow_camera import ShadowCameraConfig  # noqa: E402
+from glintguard_sim.perception.shadow_camera import ShadowCameraConfig  # noqa: E402
+from glintguard_sim.world.scenario import generate  # noqa: E402
 from ifds_planner.core import PlannerNodeConfig  # noqa: E402
 from shadow_predictor.core import PredictorNodeConfig  # noqa: E402
 from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore  # noqa: E402

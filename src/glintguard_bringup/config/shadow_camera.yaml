@@ -1,6 +1,6 @@
-# Simulated shadow camera (glintguard_sim.shadow_camera.ShadowCameraConfig), started by the launch file
+# Simulated shadow camera (glintguard_sim.perception.shadow_camera.ShadowCameraConfig), started by the launch file
 # with sim_camera:=true. All read-only at run time. grid_cell_m must be the shadow predictor's.
-# output: mask (a perfect detector's grid) or image (rendered frames, glintguard_sim.render.RenderConfig,
+# output: mask (a perfect detector's grid) or image (rendered frames, glintguard_sim.perception.render.RenderConfig,
 # for the shadow segmenter; the launch file's camera_output:=image sets it). The real-camera effects
 # (misregistration_px … auto_exposure) are off; an Image message carries no exposure, so the segmenter
 # node cannot divide out auto_exposure's.

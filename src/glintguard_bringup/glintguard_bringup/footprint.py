@@ -102,7 +102,7 @@ def _stop(proc: subprocess.Popen, sig: int, timeout_s: float) -> None:
 
 def measure(one_process: bool, settle_s: float, window_s: float, out: Path, seed: int = 3) -> dict:
     """Launch, wait for the first setpoint and ``settle_s`` more, then measure over ``window_s``."""
-    from glintguard_sim.scenario import generate
+    from glintguard_sim.world.scenario import generate
 
     out.mkdir(parents=True, exist_ok=True)
     mission = out / "mission.json"

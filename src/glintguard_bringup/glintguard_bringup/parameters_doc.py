@@ -23,7 +23,7 @@ from pathlib import Path
 from glintguard_common import node_params
 
 # node → its config dataclass (module, class), in the order of the data flow
-CONFIGS = {"shadow_camera": ("glintguard_sim.shadow_camera", "ShadowCameraConfig"),
+CONFIGS = {"shadow_camera": ("glintguard_sim.perception.shadow_camera", "ShadowCameraConfig"),
            "shadow_segmenter": ("shadow_predictor.segmenter", "SegmenterNodeConfig"),
            "shadow_predictor": ("shadow_predictor.core", "PredictorNodeConfig"),
            "dfaa_altitude": ("dfaa_altitude.core", "DfaaNodeConfig"),

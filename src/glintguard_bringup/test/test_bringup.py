@@ -14,7 +14,7 @@ from dfaa_altitude.core import DfaaNodeConfig
 from glintguard_bringup import parameters_doc
 from glintguard_common import node_params
 from glintguard_common.params import from_params, load_node_params, to_params
-from glintguard_sim.shadow_camera import ShadowCameraConfig
+from glintguard_sim.perception.shadow_camera import ShadowCameraConfig
 from ifds_planner.core import PlannerNodeConfig
 from shadow_predictor.core import PredictorNodeConfig
 from shadow_predictor.segmenter import SegmenterNodeConfig
@@ -214,7 +214,7 @@ def test_colcon_builds_the_python_packages_with_ros2_run_entry_points(tmp_path):
 
 
 def test_the_cli_flies_with_the_same_yaml(tmp_path):
-    from glintguard_sim.closed_loop import SimConfig, sim_config_from_yaml
+    from glintguard_sim.flight.closed_loop import SimConfig, sim_config_from_yaml
 
     assert sim_config_from_yaml(BRINGUP / "config") == SimConfig()  # shipped YAML = the simulation's defaults
     for name in ("ifds_planner", "dfaa_altitude"):

@@ -4,7 +4,7 @@ No ROS import here. Reading needs only attribute access. Building takes
 ``types``: a lookup from a full type name ("geometry_msgs/msg/Vector3") to a
 constructor that accepts the fields as keywords and defaults the rest:
 rclpy's generated classes are such constructors (``rclpy_types``), and
-glintguard_sim.bags makes them from a rosbags typestore, so the same code
+glintguard_sim.bags.rosbag makes them from a rosbags typestore, so the same code
 writes live topics and rosbag2 files. Frames: map (ENU) and base_link (FLU);
 Odometry's twist is in base_link, as REP-105 says.
 """

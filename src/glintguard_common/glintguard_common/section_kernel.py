@@ -1,6 +1,6 @@
 """Which points lie in obstacles' horizontal sections, compiled with numba: DFAA's clear samples
 (``dfaa_altitude.kernel``), the simulation's shadow mask and its clear water under the camera
-(``glintguard_sim.coverage``).
+(``glintguard_sim.world.coverage``).
 
 The same arithmetic as ``superellipsoid.section_value`` (|x'/a|^{2p} + |y'/b|^{2q} ≤ 1 with the powers
 as exp(2e·log|·|)) and ``ObstacleArrays.at``, as scalar loops over rows × candidate obstacles × points:

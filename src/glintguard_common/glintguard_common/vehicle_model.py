@@ -17,7 +17,7 @@ over 40 m/s for both calibrated autopilots).
 Every target takes effect ``delay_s`` after it is sent (estimator, control and transport
 delays together): the whole response is shifted, so a target moving at v is followed ``delay_s``·v
 behind, which is what the bridge's ``target_lead_s`` makes up for. The parameters are fitted per
-autopilot against its SITL (``glintguard calibrate``, ``glintguard_sim.calibrate``; docs/bridge.md
+autopilot against its SITL (``glintguard calibrate``, ``glintguard_sim.live.calibrate``; docs/bridge.md
 has the fit and its error on whole dense flights): ``CALIBRATED``.
 """
 

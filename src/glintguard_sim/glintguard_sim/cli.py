@@ -13,14 +13,15 @@ from dataclasses import replace
 from pathlib import Path
 
 from glintguard_common.vehicle_model import VEHICLES
-from glintguard_sim import calibrate, experiments, sitl_campaign, tracking_budget
-from glintguard_sim.campaign import default_workers, summary_markdown
-from glintguard_sim.closed_loop import ALGORITHMS, SimConfig, sim_config_from_yaml
-from glintguard_sim.fly import FlyConfig, fly
-from glintguard_sim.image_shadows import PERCEPTIONS
+from glintguard_sim.bags.record import record, replay
+from glintguard_sim.experiments import studies
+from glintguard_sim.experiments.campaign import default_workers, summary_markdown
+from glintguard_sim.flight.closed_loop import ALGORITHMS, SimConfig, sim_config_from_yaml
+from glintguard_sim.live import calibrate, sitl_campaign, tracking_budget
+from glintguard_sim.live.fly import FlyConfig, fly
 from glintguard_sim.mission import commands as mission_commands
-from glintguard_sim.record import record, replay
-from glintguard_sim.scenario import FAMILIES, Scenario, generate
+from glintguard_sim.perception.image_shadows import PERCEPTIONS
+from glintguard_sim.world.scenario import FAMILIES, Scenario, generate
 from sim_bridge.serve import serve_vehicle
 from sim_bridge.vehicle_sim import VehicleConfig
 
@@ -314,20 +315,20 @@ def _print_campaign(summary, out: Path, t0: float) -> int:
 
 def _demo(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
-    summary = experiments.campaign(["dense"], list(range(10)), ALGORITHMS, _config(args), args.workers, args.out)
+    summary = studies.campaign(["dense"], list(range(10)), ALGORITHMS, _config(args), args.workers, args.out)
     return _print_campaign(summary, args.out, t0)
 
 
 def _campaign(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
-    summary = experiments.campaign(args.scenario, _seeds(args), args.algorithms, _config(args), args.workers,
+    summary = studies.campaign(args.scenario, _seeds(args), args.algorithms, _config(args), args.workers,
                                    args.out, not args.quiet, args.scheduler)
     return _print_campaign(summary, args.out, t0)
 
 
 def _horizon_sweep(args: argparse.Namespace) -> int:
     horizons = [int(h) for h in args.horizons.split(",")]
-    table = experiments.horizon_sweep(horizons, args.scenario, _seeds(args), _config(args), args.workers, args.out,
+    table = studies.horizon_sweep(horizons, args.scenario, _seeds(args), _config(args), args.workers, args.out,
                                       not args.quiet, args.scheduler)
     for r in table:
         print(f"N={r['horizon']:3d}  path cost {r['path_cost']:8.2f}  step {r['mean_step_ms']:.2f} ms "
@@ -337,7 +338,7 @@ def _horizon_sweep(args: argparse.Namespace) -> int:
 
 
 def _dfaa_ablation(args: argparse.Namespace) -> int:
-    table = experiments.dfaa_ablation(args.scenario, _seeds(args), _config(args), args.workers, args.out,
+    table = studies.dfaa_ablation(args.scenario, _seeds(args), _config(args), args.workers, args.out,
                                       not args.quiet, args.scheduler)
     for r in table:
         print(f"dfaa={r['dfaa']!s:5}  success {100 * r['success_rate']:.0f} %  min altitude "
@@ -349,7 +350,7 @@ def _dfaa_ablation(args: argparse.Namespace) -> int:
 
 def _noise_sweep(args: argparse.Namespace) -> int:
     sigmas = [float(s) for s in args.sigmas.split(",")]
-    table = experiments.noise_sweep(sigmas, args.scenario, _seeds(args), args.algorithms, _config(args),
+    table = studies.noise_sweep(sigmas, args.scenario, _seeds(args), args.algorithms, _config(args),
                                     args.workers, args.out, not args.quiet, args.scheduler)
     for r in table:
         print(f"σ={r['noise_sigma_m']:.1f} m  {r['algorithm']:9s} success {r['success_rate_pct']:.0f} %")

@@ -7,8 +7,8 @@ shadows/observed_mask (nav_msgs/OccupancyGrid on the shadow predictor's water gr
 the footprint), or with output:=image a rendered frame on camera/image_raw (sensor_msgs/Image,
 16UC4: green, red, red edge, NIR) and its camera/camera_info. The mission clock starts at the
 stamp of the bridge's first /diagnostics status in phase "commanding" from this namespace, or at
-startup (glintguard_sim.camera_runtime: the node's ROS-free part). Parameters:
-glintguard_sim.shadow_camera.ShadowCameraConfig, all read-only.
+startup (glintguard_sim.perception.camera_runtime: the node's ROS-free part). Parameters:
+glintguard_sim.perception.shadow_camera.ShadowCameraConfig, all read-only.
 """
 
 import rclpy
@@ -19,9 +19,9 @@ from rclpy.node import Node
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 from glintguard_common import ros_image as ri
-from glintguard_sim.camera_runtime import CameraRuntime
-from glintguard_sim.scenario import Scenario
-from glintguard_sim.shadow_camera import ShadowCameraConfig
+from glintguard_sim.perception.camera_runtime import CameraRuntime
+from glintguard_sim.perception.shadow_camera import ShadowCameraConfig
+from glintguard_sim.world.scenario import Scenario
 
 
 class ShadowCameraNode(Node):

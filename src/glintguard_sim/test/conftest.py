@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 from glintguard_common.river import River
-from glintguard_sim.scenario import Scenario
+from glintguard_sim.world.scenario import Scenario
 
 
 @pytest.fixture

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from glintguard_sim.cli import main
-from glintguard_sim.closed_loop import SimConfig, run_episode
-from glintguard_sim.scenario import generate
+from glintguard_sim.flight.closed_loop import SimConfig, run_episode
+from glintguard_sim.world.scenario import generate
 
 
 def test_ifds_mpc_flies_a_dense_scenario_safely():

@@ -8,8 +8,8 @@ from dataclasses import replace
 
 import pytest
 
-from glintguard_sim.campaign import Job, run_seed
-from glintguard_sim.closed_loop import ALGORITHMS, SimConfig
+from glintguard_sim.experiments.campaign import Job, run_seed
+from glintguard_sim.flight.closed_loop import ALGORITHMS, SimConfig
 
 pytestmark = pytest.mark.campaign
 

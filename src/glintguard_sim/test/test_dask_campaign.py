@@ -9,9 +9,9 @@ import time
 import pytest
 from distributed import Client, LocalCluster
 
-from glintguard_sim.campaign import Job, run_jobs
 from glintguard_sim.cli import main
-from glintguard_sim.closed_loop import SimConfig
+from glintguard_sim.experiments.campaign import Job, run_jobs
+from glintguard_sim.flight.closed_loop import SimConfig
 
 pytestmark = pytest.mark.campaign
 

@@ -13,7 +13,7 @@ from shapely.geometry import Point, shape
 from glintguard_common import ros_convert as rc
 from glintguard_common.deployment import node_overrides
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, section_outline, section_value
-from glintguard_sim.bags import rosbags_types, typestore
+from glintguard_sim.bags.rosbag import rosbags_types, typestore
 from glintguard_sim.mission.build import ImportOptions, build_mission
 from glintguard_sim.mission.sources import read_source
 from shadow_predictor.core import PredictorNodeConfig, build_predictor_core

@@ -5,16 +5,16 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from glintguard_sim.image_shadows import (
+from glintguard_sim.perception.image_shadows import (
     ImagePerception,
     ObservedShadows,
     PredictedShadows,
     centreline_poses,
     survey_iou,
 )
-from glintguard_sim.render import FULL_SCALE_DN, RenderConfig
-from glintguard_sim.scenario import generate
-from glintguard_sim.truth import DEFAULT_SUN
+from glintguard_sim.perception.render import FULL_SCALE_DN, RenderConfig
+from glintguard_sim.world.scenario import generate
+from glintguard_sim.world.truth import DEFAULT_SUN
 from shadow_predictor.core import ShadowPredictorCore
 from shadow_predictor.segmentation import SHADOW
 

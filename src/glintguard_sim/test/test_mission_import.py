@@ -15,10 +15,10 @@ from shapely.geometry import Polygon
 
 from glintguard_common.geodesy import WGS84
 from glintguard_sim.cli import main
-from glintguard_sim.closed_loop import SimConfig
-from glintguard_sim.fly import FlyConfig, at_time, fly
+from glintguard_sim.flight.closed_loop import SimConfig
+from glintguard_sim.live.fly import FlyConfig, at_time, fly
 from glintguard_sim.mission.build import GOAL_CLEARANCE_M, START_CLEARANCE_M
-from glintguard_sim.scenario import Scenario, generate
+from glintguard_sim.world.scenario import Scenario, generate
 from shadow_predictor.segmenter import SegmenterNodeConfig, SegmenterNodeCore
 from shadow_predictor.site import SunPlace
 

@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from glintguard_sim.mission.geometry import MissionError
 from glintguard_sim.mission.sources import read_source
+from glintguard_sim.world.schema import MissionError
 
 DATA = Path(__file__).parent / "data" / "rivers"
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from glintguard_sim.closed_loop import SimConfig, run_episode
-from glintguard_sim.scenario import Scenario, generate
+from glintguard_sim.flight.closed_loop import SimConfig, run_episode
+from glintguard_sim.world.scenario import Scenario, generate
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +51,7 @@ def test_the_escape_lets_a_cloud_shadow_that_closes_the_channel_pass():
 
 def test_glint_is_not_valid_data(scenario):
     from glintguard_common.camera import PAPER_CAMERA
-    from glintguard_sim.coverage import WaterRaster, coverage
+    from glintguard_sim.world.coverage import WaterRaster, coverage
     from shadow_predictor.sun import SunPosition
 
     w = scenario.world

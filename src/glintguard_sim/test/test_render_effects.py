@@ -9,9 +9,9 @@ from skimage.registration import phase_cross_correlation
 
 from glintguard_common.pinhole import water_points
 from glintguard_common.vignetting import RadialVignetting
-from glintguard_sim.image_shadows import ImagePerception, centreline_poses
-from glintguard_sim.render import FULL_SCALE_DN, LIT_WATER_DN, ImageRenderer, RenderConfig
-from glintguard_sim.scenario import generate
+from glintguard_sim.perception.image_shadows import ImagePerception, centreline_poses
+from glintguard_sim.perception.render import FULL_SCALE_DN, LIT_WATER_DN, ImageRenderer, RenderConfig
+from glintguard_sim.world.scenario import generate
 
 SEED = 131
 

@@ -13,10 +13,10 @@ from glintguard_common.pinhole import Pinhole
 from glintguard_common.state import AltitudeCommand, Setpoint, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
 from glintguard_common.topics import ALL, ALTITUDE, OBSTACLES, ODOM, SETPOINT, STATUS, TF, TF_STATIC
-from glintguard_sim.bags import BagWriter, bag_qos, msg_dir, read_bag, rosbags_types, typestore
-from glintguard_sim.closed_loop import SimConfig, initial_state, make_planner
-from glintguard_sim.record import record, replay, setpoints
-from glintguard_sim.scenario import generate
+from glintguard_sim.bags.record import record, replay, setpoints
+from glintguard_sim.bags.rosbag import BagWriter, bag_qos, msg_dir, read_bag, rosbags_types, typestore
+from glintguard_sim.flight.closed_loop import SimConfig, initial_state, make_planner
+from glintguard_sim.world.scenario import generate
 from ifds_planner.core import PlannerCore
 from ifds_planner.plan import PlannerStatus
 

@@ -7,9 +7,9 @@ import pytest
 
 from glintguard_common.camera import CAMERAS
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
-from glintguard_sim import metrics
-from glintguard_sim.coverage import coverage
-from glintguard_sim.scenario import FAMILIES, Scenario, generate
+from glintguard_sim.world import metrics
+from glintguard_sim.world.coverage import coverage
+from glintguard_sim.world.scenario import FAMILIES, Scenario, generate
 
 
 @pytest.mark.parametrize("family", FAMILIES)
@@ -106,8 +106,8 @@ def test_the_culled_shadow_mask_equals_every_cell_at_every_step(family, seed):
     with numpy; evaluating every obstacle at every cell and step (the definition) must give the same mask."""
     from glintguard_common.camera import CAMERAS
     from glintguard_common.superellipsoid import section_value
-    from glintguard_sim.closed_loop import run_episode
-    from glintguard_sim.coverage import shadow_mask
+    from glintguard_sim.flight.closed_loop import run_episode
+    from glintguard_sim.world.coverage import shadow_mask
 
     episode = run_episode(generate(family, seed), "pid")
     cells, _ = CAMERAS[episode.config.camera].footprint_grid(episode.positions, episode.yaws)
@@ -125,8 +125,8 @@ def test_the_culled_shadow_mask_equals_every_cell_at_every_step(family, seed):
 def test_the_compiled_coverage_counts_the_same_cells_as_the_grid(family, seed):
     """The compiled coverage never stores the footprint grid; its clear-water count must be the
     numpy grid's (footprint cells ∩ water raster ∩ not shadow) at every step, to the bit."""
-    from glintguard_sim.closed_loop import run_episode
-    from glintguard_sim.coverage import WaterRaster
+    from glintguard_sim.flight.closed_loop import run_episode
+    from glintguard_sim.world.coverage import WaterRaster
 
     episode = run_episode(generate(family, seed), "ifds_mpc")
     water = WaterRaster.from_river(episode.scenario.river)

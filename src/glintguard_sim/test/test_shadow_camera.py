@@ -6,8 +6,8 @@ import pytest
 
 from glintguard_common.camera import PAPER_CAMERA
 from glintguard_common.superellipsoid import SuperEllipsoid
-from glintguard_sim.scenario import generate
-from glintguard_sim.shadow_camera import FREE, SHADOW, UNKNOWN, ShadowCamera, ShadowCameraConfig
+from glintguard_sim.perception.shadow_camera import FREE, SHADOW, UNKNOWN, ShadowCamera, ShadowCameraConfig
+from glintguard_sim.world.scenario import generate
 from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
 
 
@@ -74,7 +74,7 @@ def test_bad_poses_and_settings_are_errors(straight_scenario):
 
 def test_the_mission_clock_starts_at_this_uavs_bridge_commanding_and_frames_need_a_recent_pose(straight_scenario):
     from glintguard_common.state import UAVState
-    from glintguard_sim.camera_runtime import CameraRuntime
+    from glintguard_sim.perception.camera_runtime import CameraRuntime
 
     runtime = CameraRuntime(straight_scenario(), ShadowCameraConfig(pose_timeout_s=0.5), now=100.0,
                             namespace="/uav1")
@@ -95,7 +95,7 @@ def test_the_mission_clock_starts_at_this_uavs_bridge_commanding_and_frames_need
 
 
 def test_a_startup_clock_starts_with_the_node(straight_scenario):
-    from glintguard_sim.camera_runtime import CameraRuntime
+    from glintguard_sim.perception.camera_runtime import CameraRuntime
 
     runtime = CameraRuntime(straight_scenario(), ShadowCameraConfig(clock_start="startup"), now=50.0)
     assert runtime.mission_time(52.0) == 2.0

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from glintguard_sim import tracking_budget as tb
-from glintguard_sim.calibrate import save
+from glintguard_sim.live import tracking_budget as tb
+from glintguard_sim.live.calibrate import save
 
 
 def circle(speed: float, radius: float, lag_m: float, duration: float = 40.0):

@@ -1,11 +1,11 @@
-"""One truth interface for both kinds of world (glintguard_sim.truth): the ellipsoid families' obstacles and
+"""One truth interface for both kinds of world (glintguard_sim.world.truth): the ellipsoid families' obstacles and
 the physical family's raster answer the same questions the same way."""
 
 import numpy as np
 import pytest
 
-from glintguard_sim.scenario import generate
-from glintguard_sim.truth import DEFAULT_SUN, EllipsoidTruth, truth_of
+from glintguard_sim.world.scenario import generate
+from glintguard_sim.world.truth import DEFAULT_SUN, EllipsoidTruth, truth_of
 
 
 @pytest.fixture(scope="module")

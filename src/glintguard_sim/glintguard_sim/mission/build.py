@@ -27,9 +27,10 @@ from glintguard_common.geodesy import GeoPoint, LocalFrame
 from glintguard_common.river import River
 from glintguard_common.vehicle_model import CLEARANCE_M, TRACKING_P99_M
 from glintguard_sim.mission.dsm import relative_heights, resample_dsm
-from glintguard_sim.mission.geometry import GeoRiver, MissionError
-from glintguard_sim.physical import CELL_M, PhysicalWorld
-from glintguard_sim.scenario import Scenario
+from glintguard_sim.mission.geometry import GeoRiver
+from glintguard_sim.world.physical import CELL_M, PhysicalWorld
+from glintguard_sim.world.scenario import Scenario
+from glintguard_sim.world.schema import MissionError
 from shadow_predictor.raster import Raster
 from shadow_predictor.site import MIN_SUN_ELEVATION_DEG, Site, parse_when
 from sim_bridge.anchor import FENCE_MARGIN_M

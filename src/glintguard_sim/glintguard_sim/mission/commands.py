@@ -10,7 +10,7 @@ from glintguard_common.camera import CAMERAS
 from glintguard_sim.mission.build import ImportOptions, build_mission
 from glintguard_sim.mission.sources import read_source
 from glintguard_sim.mission.windows import best_windows, flight_windows, write_windows
-from glintguard_sim.scenario import Scenario
+from glintguard_sim.world.scenario import Scenario
 from shadow_predictor.site import MIN_SUN_ELEVATION_DEG
 
 

@@ -19,7 +19,7 @@ from pyproj.exceptions import ProjError
 from scipy.ndimage import map_coordinates
 
 from glintguard_common.geodesy import LocalFrame
-from glintguard_sim.mission.geometry import MissionError
+from glintguard_sim.world.schema import MissionError
 from shadow_predictor.raster import Raster
 
 

@@ -29,7 +29,7 @@ from shapely.geometry import LineString, Polygon, shape
 from glintguard_common.camera import CAMERAS
 from glintguard_sim.mission.gis_out import Layer, plot_map, write_geojson, write_kml
 from glintguard_sim.mission.legs import water_polygon
-from glintguard_sim.scenario import Scenario
+from glintguard_sim.world.scenario import Scenario
 
 FOOTPRINT_EVERY_S = 2.0
 TRACK_HEADER = "t,lat,lon,alt_amsl_m,survey"

@@ -4,11 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-
-class MissionError(ValueError):
-    """Bad mission input: the message is one line that names the file and what is wrong."""
-
-
 LonLat = tuple[float, float]
 
 

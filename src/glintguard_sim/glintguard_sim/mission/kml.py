@@ -12,7 +12,8 @@ import xml.etree.ElementTree as ET
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
-from glintguard_sim.mission.geometry import GeoRiver, LonLat, MissionError
+from glintguard_sim.mission.geometry import GeoRiver, LonLat
+from glintguard_sim.world.schema import MissionError
 
 KML_NS = "http://www.opengis.net/kml/2.2"
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")

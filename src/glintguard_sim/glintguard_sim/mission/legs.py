@@ -11,7 +11,7 @@ from __future__ import annotations
 import numpy as np
 from shapely.geometry import Polygon
 
-from glintguard_sim.scenario import Scenario
+from glintguard_sim.world.scenario import Scenario
 from sim_bridge.anchor import MissionAnchor
 from sim_bridge.safety import Geofence
 

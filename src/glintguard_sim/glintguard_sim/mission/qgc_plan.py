@@ -17,7 +17,8 @@ from __future__ import annotations
 import statistics
 from pathlib import Path
 
-from glintguard_sim.mission.geometry import GeoRiver, LonLat, MissionError
+from glintguard_sim.mission.geometry import GeoRiver, LonLat
+from glintguard_sim.world.schema import MissionError
 
 # MAV_CMD_NAV_ WAYPOINT, LOITER_UNLIM, LOITER_TURNS, LOITER_TIME, LOITER_TO_ALT, SPLINE_WAYPOINT
 WAYPOINT_COMMANDS = frozenset({16, 17, 18, 19, 31, 82})

@@ -14,9 +14,10 @@ from pathlib import Path
 from shapely.geometry import LineString, Polygon
 from shapely.validation import explain_validity
 
-from glintguard_sim.mission.geometry import GeoRiver, LonLat, MissionError
+from glintguard_sim.mission.geometry import GeoRiver, LonLat
 from glintguard_sim.mission.kml import parse_kml
 from glintguard_sim.mission.qgc_plan import parse_plan
+from glintguard_sim.world.schema import MissionError
 
 # the CRS names that mean WGS 84 lon/lat in a (pre-RFC 7946) GeoJSON "crs" member
 _WGS84_CRS = {"urn:ogc:def:crs:OGC:1.3:CRS84", "urn:ogc:def:crs:OGC::CRS84", "urn:ogc:def:crs:EPSG::4326",

@@ -16,7 +16,7 @@ from glintguard_common.camera import Camera
 from glintguard_common.river import River
 from glintguard_common.section_kernel import clear_water_counts, paint_sections, row_discs
 from glintguard_common.superellipsoid import ObstacleArrays, section_value
-from glintguard_sim.physical import PhysicalWorld
+from glintguard_sim.world.physical import PhysicalWorld
 
 
 @dataclass(frozen=True)

@@ -32,9 +32,9 @@ from glintguard_common import ros_convert as rc
 from glintguard_common.camera import CAMERAS
 from glintguard_common.superellipsoid import ObstacleArrays
 from glintguard_common.topics import ALTITUDE, MARKERS, OBSTACLES, ODOM, PATH, SETPOINT, STATUS
-from glintguard_sim.bags import BagWriter, read_bag, rosbags_types
-from glintguard_sim.closed_loop import SimConfig, make_planner, run_episode
-from glintguard_sim.scenario import Scenario
+from glintguard_sim.bags.rosbag import BagWriter, read_bag, rosbags_types
+from glintguard_sim.flight.closed_loop import SimConfig, make_planner, run_episode
+from glintguard_sim.world.scenario import Scenario
 from ifds_planner.core import PlannerCore
 
 RECORDED = (ODOM, OBSTACLES, MARKERS, ALTITUDE, SETPOINT, PATH, STATUS)

@@ -32,7 +32,7 @@ from pathlib import Path
 import numpy as np
 
 from glintguard_common.vehicle_model import CALIBRATED, ResponseModel, replay
-from glintguard_sim.calibrate import load
+from glintguard_sim.live.calibrate import load
 
 SPEED_BINS = (0.0, 3.0, 6.0, 9.0, np.inf)  # [m/s]
 TURN_BINS = (0.0, 0.1, 0.3, np.inf)  # |ω| [rad/s]

@@ -12,8 +12,8 @@ import numpy as np  # noqa: E402
 
 from glintguard_common.camera import CAMERAS  # noqa: E402
 from glintguard_common.superellipsoid import section_outline  # noqa: E402
-from glintguard_sim.coverage import WaterRaster, coverage  # noqa: E402
-from glintguard_sim.scenario import Scenario  # noqa: E402
+from glintguard_sim.world.coverage import WaterRaster, coverage  # noqa: E402
+from glintguard_sim.world.scenario import Scenario  # noqa: E402
 
 COLORS = {"pid": "tab:red", "ifds": "tab:orange", "ifds_mpc": "tab:blue"}
 LABELS = {"pid": "PID baseline", "ifds": "IFDS only", "ifds_mpc": "IFDS + MPC"}

@@ -1,7 +1,7 @@
 """The simulation's ground truth behind one interface: where the shadows are, where the water is, the sun and
 the wind (what the planners never see; they perceive). Two kinds: the super-ellipsoid obstacles of the
 generated families (sparse, dense, narrow; ``EllipsoidTruth``) and the raster world of the physical family
-and of imported sites (``glintguard_sim.physical.PhysicalWorld``). ``truth_of`` gives a scenario's."""
+and of imported sites (``glintguard_sim.world.physical.PhysicalWorld``). ``truth_of`` gives a scenario's."""
 
 from __future__ import annotations
 
@@ -13,9 +13,9 @@ import numpy as np
 
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import ObstacleArrays
-from glintguard_sim import metrics
-from glintguard_sim.coverage import shadow_mask
-from glintguard_sim.scenario import Scenario
+from glintguard_sim.world import metrics
+from glintguard_sim.world.coverage import shadow_mask
+from glintguard_sim.world.scenario import Scenario
 from shadow_predictor.core import water_grid
 from shadow_predictor.raster import Raster
 from shadow_predictor.sun import SunPosition

@@ -8,9 +8,11 @@ from pathlib import Path
 
 import jsonschema
 
-from glintguard_sim.mission.geometry import MissionError
-
 SCHEMA_PATH = Path(__file__).with_name("mission.schema.json")
+
+
+class MissionError(ValueError):
+    """Bad mission input: the message is one line that names the file and what is wrong."""
 
 
 @cache

@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-from glintguard_sim.closed_loop import ALGORITHMS, SimConfig, run_episode
-from glintguard_sim.coverage import WaterRaster
-from glintguard_sim.scenario import Scenario, generate
+from glintguard_sim.flight.closed_loop import ALGORITHMS, SimConfig, run_episode
+from glintguard_sim.world.coverage import WaterRaster
+from glintguard_sim.world.scenario import Scenario, generate
 
 RUN_COLUMNS = ("scenario", "seed", "algorithm", "success", "collided", "reached_goal", "path_length_m",
                "smoothness", "min_obstacle_distance_m", "mean_coverage_ratio", "peak_effective_coverage_m2",

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from glintguard_sim import plots
-from glintguard_sim.campaign import (
+from glintguard_sim.experiments import plots
+from glintguard_sim.experiments.campaign import (
     RUN_COLUMNS,
     SUMMARY_COLUMNS,
     Job,
@@ -19,8 +19,8 @@ from glintguard_sim.campaign import (
     summary_markdown,
     write_csv,
 )
-from glintguard_sim.closed_loop import SimConfig
-from glintguard_sim.narrow import narrow_section
+from glintguard_sim.flight.closed_loop import SimConfig
+from glintguard_sim.world.narrow import narrow_section
 
 
 def campaign(families: list[str], seeds: list[int], algorithms: tuple[str, ...], cfg: SimConfig,

@@ -12,9 +12,9 @@ Families (the paper's §4.2.3 plus one for DFAA):
 * ``dense``: 12 obstacles crowded on and near the centerline, so that flying
   the centerline collides.
 * ``narrow``: shadows along both banks leave a narrow clear channel over the
-  middle 40 % of the river (see glintguard_sim.narrow).
+  middle 40 % of the river (see glintguard_sim.world.narrow).
 * ``physical``: no super-ellipsoids; the truth is a raster world of tree
-  shadows and cloud shadows (see glintguard_sim.physical).
+  shadows and cloud shadows (see glintguard_sim.world.physical).
 Every obstacle is placed for the time t_ref = s/V0 at which a UAV at cruise
 speed reaches it; pairs near each other at those times keep a passable gap.
 """
@@ -34,9 +34,9 @@ from scipy.interpolate import CubicSpline
 
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M, ObstacleArrays, SuperEllipsoid
-from glintguard_sim.mission.schema import validated
-from glintguard_sim.narrow import NARROW_RIVER_M, narrow_obstacles
-from glintguard_sim.physical import PhysicalWorld, make_world
+from glintguard_sim.world.narrow import NARROW_RIVER_M, narrow_obstacles
+from glintguard_sim.world.physical import PhysicalWorld, make_world
+from glintguard_sim.world.schema import validated
 from shadow_predictor.site import Site
 
 FAMILIES = ("sparse", "dense", "narrow", "physical")
@@ -108,7 +108,7 @@ class Scenario:
 
     @classmethod
     def load(cls, path: str | Path) -> Scenario:
-        """A mission file, checked against its JSON Schema (``mission/mission.schema.json``) first."""
+        """A mission file, checked against its JSON Schema (``world/mission.schema.json``) first."""
         return cls.from_dict(validated(path))
 
 

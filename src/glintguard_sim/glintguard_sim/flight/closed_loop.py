@@ -36,12 +36,12 @@ from glintguard_common.params import from_params, load_node_params
 from glintguard_common.state import FlightEnvelope, UAVState, heading_and_path_angle
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid
 from glintguard_common.vehicle_model import CALIBRATED, VEHICLES, matched_envelope, planner_margins
-from glintguard_sim import metrics
-from glintguard_sim.coverage import WaterRaster, coverage
-from glintguard_sim.image_shadows import PERCEPTIONS, PredictedShadows
-from glintguard_sim.scenario import KINDS, Scenario
-from glintguard_sim.truth import truth_of
-from glintguard_sim.vehicle import CalibratedVehicle, PointMassVehicle
+from glintguard_sim.flight.vehicle import CalibratedVehicle, PointMassVehicle
+from glintguard_sim.perception.image_shadows import PERCEPTIONS, PredictedShadows
+from glintguard_sim.world import metrics
+from glintguard_sim.world.coverage import WaterRaster, coverage
+from glintguard_sim.world.scenario import KINDS, Scenario
+from glintguard_sim.world.truth import truth_of
 from ifds_planner.baselines import IFDSConfig, PIDConfig, PidPlanner, ifds_only_planner
 from ifds_planner.core import CoreConfig, PlannerCore
 from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig

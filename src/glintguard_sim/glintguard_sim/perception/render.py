@@ -44,7 +44,7 @@ from scipy.ndimage import gaussian_filter, shift
 from glintguard_common.camera import Camera
 from glintguard_common.pinhole import Pinhole, cos4_falloff, water_points
 from glintguard_common.vignetting import RadialVignetting
-from glintguard_sim.truth import Truth
+from glintguard_sim.world.truth import Truth
 from shadow_predictor.glint import GLINT_MODERATE, glint_radiance
 
 BANDS_NM = (550.0, 660.0, 735.0, 790.0)  # green, red, red edge, near infrared
@@ -104,7 +104,7 @@ class MountConfig(Protocol):
 
 
 class ShadowCameraRig(Protocol):
-    """What the renderer reads of the shadow camera (``glintguard_sim.shadow_camera.ShadowCamera``): the
+    """What the renderer reads of the shadow camera (``glintguard_sim.perception.shadow_camera.ShadowCamera``): the
     camera model and mount, and the world it looks at."""
 
     @property

@@ -10,7 +10,7 @@ The truth is the mission's own: the super-ellipsoids' horizontal sections at t
 Optional defects: each observed cell flipped with ``flip_probability`` (false and missed
 shadow pixels) and whole frames dropped with ``drop_probability``, from a seeded generator.
 With ``output: image`` the node publishes rendered camera frames instead
-(``glintguard_sim.render``), for the shadow segmenter to read.
+(``glintguard_sim.perception.render``), for the shadow segmenter to read.
 """
 
 from __future__ import annotations
@@ -21,9 +21,9 @@ import numpy as np
 from matplotlib.path import Path
 
 from glintguard_common.camera import CAMERAS, Camera
-from glintguard_sim.render import RenderConfig
-from glintguard_sim.scenario import Scenario
-from glintguard_sim.truth import Truth, truth_of
+from glintguard_sim.perception.render import RenderConfig
+from glintguard_sim.world.scenario import Scenario
+from glintguard_sim.world.truth import Truth, truth_of
 from shadow_predictor.core import water_grid
 from shadow_predictor.raster import Raster
 

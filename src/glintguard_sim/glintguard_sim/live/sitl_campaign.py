@@ -3,7 +3,7 @@
 same seed. A physical mission is flown on the shadow predictor's obstacles from what ``--perception``
 observes (the world raster by default), in the flight and in its simulation alike.
 
-Every flight gets a fresh SITL (``glintguard_sim.sitl``): ArduPilot Copter in calm air and in a 5 m/s
+Every flight gets a fresh SITL (``glintguard_sim.live.sitl``): ArduPilot Copter in calm air and in a 5 m/s
 turbulent wind (SIM_WIND_SPD 5, SIM_WIND_DIR 270, SIM_WIND_TURB 2 in an extra defaults file), PX4
 SIH calm only (PX4 v1.15's SIH has no wind model: no SIH wind parameter exists). Flights run in
 real time in parallel lanes: ``ardupilot_lanes`` ArduPilot instances (INSTANCE 0, 1, ...) beside the
@@ -32,12 +32,12 @@ import numpy as np
 from tqdm import tqdm
 
 from glintguard_common.vehicle_model import CALIBRATED
-from glintguard_sim import sitl
-from glintguard_sim.calibrate import error_report, load
-from glintguard_sim.campaign import RUN_COLUMNS, write_csv
-from glintguard_sim.closed_loop import SimConfig, run_episode
-from glintguard_sim.fly import FlyConfig, fly
-from glintguard_sim.scenario import generate
+from glintguard_sim.experiments.campaign import RUN_COLUMNS, write_csv
+from glintguard_sim.flight.closed_loop import SimConfig, run_episode
+from glintguard_sim.live import sitl
+from glintguard_sim.live.calibrate import error_report, load
+from glintguard_sim.live.fly import FlyConfig, fly
+from glintguard_sim.world.scenario import generate
 
 WIND = {"calm": None, "wind": (5.0, 270.0, 2.0)}  # (speed m/s, from deg, turbulence m/s)
 CONDITIONS = {"ardupilot": ("calm", "wind"), "px4": ("calm",)}

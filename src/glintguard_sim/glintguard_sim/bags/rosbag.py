@@ -33,7 +33,7 @@ def msg_dir() -> Path:
     """Where the project's .msg files are: $GLINTGUARD_MSG_DIR, else the source tree, else the
     installed glintguard_msgs of a sourced ROS 2 workspace (share/glintguard_msgs/msg)."""
     env = os.environ.get("GLINTGUARD_MSG_DIR")
-    candidates = [Path(env)] if env else [Path(__file__).resolve().parents[2] / MSG_PACKAGE / "msg",
+    candidates = [Path(env)] if env else [Path(__file__).resolve().parents[3] / MSG_PACKAGE / "msg",
                                           *(Path(p) / "share" / MSG_PACKAGE / "msg" for p in
                                             os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p)]
     for path in candidates:

@@ -49,12 +49,12 @@ from dfaa_altitude.kernel import warm_up as dfaa_warm_up
 from glintguard_common.camera import CAMERAS
 from glintguard_common.state import Setpoint, UAVState, heading_and_path_angle
 from glintguard_common.vehicle_model import CALIBRATED, matched_envelope, planner_margins
-from glintguard_sim.calibrate import save
-from glintguard_sim.campaign import TRAJECTORY_HEADER
-from glintguard_sim.closed_loop import PREDICTOR_EVERY, Episode, SimConfig, make_planner, predicted_shadows
+from glintguard_sim.experiments.campaign import TRAJECTORY_HEADER
+from glintguard_sim.flight.closed_loop import PREDICTOR_EVERY, Episode, SimConfig, make_planner, predicted_shadows
+from glintguard_sim.live.calibrate import save
 from glintguard_sim.mission import flight_map, legs
-from glintguard_sim.scenario import Scenario
-from glintguard_sim.truth import truth_of
+from glintguard_sim.world.scenario import Scenario
+from glintguard_sim.world.truth import truth_of
 from ifds_planner.core import PlannerCore
 from ifds_planner.legs import ARRIVAL_M, LegPlanner
 from ifds_planner.warm import warm_up

@@ -23,7 +23,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[3]
+REPO = Path(__file__).resolve().parents[4]
 WIND_PARAMS = "SIM_WIND_SPD {speed}\nSIM_WIND_DIR {direction}\nSIM_WIND_TURB {turbulence}\n"
 
 

@@ -11,9 +11,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from glintguard_common.state import UAVState
-from glintguard_sim.render import ImageRenderer
-from glintguard_sim.scenario import Scenario
-from glintguard_sim.shadow_camera import ShadowCamera, ShadowCameraConfig
+from glintguard_sim.perception.render import ImageRenderer
+from glintguard_sim.perception.shadow_camera import ShadowCamera, ShadowCameraConfig
+from glintguard_sim.world.scenario import Scenario
 
 
 @dataclass(frozen=True)

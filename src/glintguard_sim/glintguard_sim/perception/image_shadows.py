@@ -1,7 +1,7 @@
 """Shadows seen through rendered camera images: the renderer and the image segmentation core in one
 loop (ROS-free), and their score against the truth.
 
-``ImagePerception.frame`` renders the scenario from a pose (``glintguard_sim.render``) and
+``ImagePerception.frame`` renders the scenario from a pose (``glintguard_sim.perception.render``) and
 segments it (``shadow_predictor.segmentation``) into an observed mask on the shadow predictor's
 water grid, as the shadow_camera node (output ``image``) and the shadow_segmenter node do
 through ROS. ``survey_iou`` flies the river's centreline and scores every frame's known water
@@ -16,9 +16,9 @@ import numpy as np
 
 from glintguard_common.superellipsoid import ObstacleArrays
 from glintguard_common.vignetting import RadialVignetting
-from glintguard_sim.render import ImageRenderer, RenderConfig
-from glintguard_sim.scenario import Scenario
-from glintguard_sim.shadow_camera import ShadowCamera, ShadowCameraConfig
+from glintguard_sim.perception.render import ImageRenderer, RenderConfig
+from glintguard_sim.perception.shadow_camera import ShadowCamera, ShadowCameraConfig
+from glintguard_sim.world.scenario import Scenario
 from shadow_predictor.core import PredictorConfig, ShadowPredictorCore
 from shadow_predictor.raster import Raster
 from shadow_predictor.segmentation import SHADOW, UNKNOWN, ImageShadowCore, Segmentation, SegmentationConfig

@@ -1,0 +1,1 @@
+"""rosbag2 (MCAP) files without ROS: message construction, record and replay."""

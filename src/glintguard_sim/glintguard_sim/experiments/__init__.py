@@ -1,0 +1,1 @@
+"""Campaigns, sweeps, ablations, their plots and the generated results."""

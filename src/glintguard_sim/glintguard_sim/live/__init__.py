@@ -1,0 +1,1 @@
+"""Flights against live autopilots (SITL or real): fly, calibration, the SITL campaign."""

@@ -1,0 +1,1 @@
+"""What the UAV's camera sees of the world: masks, rendered frames, their segmentation."""

@@ -1,0 +1,1 @@
+"""The simulated world: scenario families, the ground truth behind them and its measures."""
