@@ -31,8 +31,8 @@ class ShadowCameraNode(Node):
                                           IntegerRange, rclpy.Parameter.Type)
         self.runtime = CameraRuntime(Scenario.load(self.config.mission_file), self.config, self.now(),
                                      self.get_namespace())
-        self.renderer = self.runtime.renderer
-        outputs = (topics.CAMERA_IMAGE, topics.CAMERA_INFO) if self.renderer else (topics.OBSERVED_MASK,)
+        images = self.runtime.renderer is not None
+        outputs = (topics.CAMERA_IMAGE, topics.CAMERA_INFO) if images else (topics.OBSERVED_MASK,)
         self.pubs = {t.name: node_params.publisher(self, t, rclpy) for t in outputs}
         node_params.subscription(self, topics.ODOM, self.on_odom, rclpy, drops="odometry")
         node_params.subscription(self, topics.DIAGNOSTICS, self.on_diagnostics, rclpy)
@@ -60,9 +60,8 @@ class ShadowCameraNode(Node):
             return
         if shot is None:
             self.get_logger().warning("no recent pose on uav/odom: no frame", throttle_duration_sec=5.0)
-        elif shot.image is not None:
-            self.pubs[topics.CAMERA_INFO.name].publish(ri.pinhole_to_camera_info(self.renderer.pinhole, now,
-                                                                                 rc.rclpy_types))
+        elif shot.image is not None and shot.pinhole is not None:
+            self.pubs[topics.CAMERA_INFO.name].publish(ri.pinhole_to_camera_info(shot.pinhole, now, rc.rclpy_types))
             self.pubs[topics.CAMERA_IMAGE.name].publish(ri.array_to_image(shot.image, now, rc.rclpy_types, "16UC4"))
         elif shot.mask is not None:
             grid = self.runtime.camera.grid

@@ -100,3 +100,14 @@ def test_a_startup_clock_starts_with_the_node(straight_scenario):
     runtime = CameraRuntime(straight_scenario(), ShadowCameraConfig(clock_start="startup"), now=50.0)
     assert runtime.mission_time(52.0) == 2.0
     assert not runtime.on_bridge_status("/sim_bridge: MAVLink bridge", "commanding", 51.0)
+
+
+def test_an_image_camera_s_shot_is_a_frame_with_the_pinhole_it_was_taken_through(straight_scenario):
+    from glintguard_common.state import UAVState
+    from glintguard_sim.perception.camera_runtime import CameraRuntime
+
+    runtime = CameraRuntime(straight_scenario(), ShadowCameraConfig(output="image", clock_start="startup"), now=0.0)
+    runtime.on_pose(UAVState(0.0, [300.0, 0.0, 100.0], [10.0, 0.0, 0.0], 0.0))
+    shot = runtime.tick(0.1)
+    assert shot.mask is None and shot.pinhole is not None
+    assert shot.image.shape[:2] == (shot.pinhole.height, shot.pinhole.width) and shot.image.shape[2] == 4

@@ -15,6 +15,7 @@ from glintguard_common.river import River
 from glintguard_common.state import AltitudeCommand, FlightEnvelope, UAVState, arctan2
 from glintguard_common.superellipsoid import ObstacleArrays
 from ifds_planner import kernel
+from ifds_planner.plan import Candidates
 from ifds_planner.reference import Altitude, CenterlineField
 
 
@@ -144,14 +145,14 @@ class CompiledCycle:
         field = planner.field
         self.river = river_arrays(field.river) if isinstance(field, CenterlineField) else None
 
-    def evaluate(self, state: UAVState, obs: ObstacleArrays, params: dict[str, np.ndarray],
+    def evaluate(self, state: UAVState, obs: ObstacleArrays, params: Candidates,
                  altitude: Altitude) -> Evaluation | None:
         if self.river is None:
             return None
         cost, low, gamma_now, positions, velocities = kernel.rollout_score(
-            state.position, state.velocity, np.ascontiguousarray(params["speed"], dtype=float),
-            np.ascontiguousarray(params["rho"], dtype=float), np.ascontiguousarray(params["sigma"], dtype=float),
-            np.ascontiguousarray(params["theta"], dtype=float), params["switches"].astype(float),
+            state.position, state.velocity, np.ascontiguousarray(params.speed, dtype=float),
+            np.ascontiguousarray(params.rho, dtype=float), np.ascontiguousarray(params.sigma, dtype=float),
+            np.ascontiguousarray(params.theta, dtype=float), params.switches.astype(float),
             obstacle_arrays(obs), self.look_d, self.river, self.window_half_length,
             field_params(self.planner.field, altitude), self.envelope, self.critics)
         return Evaluation.of(cost, low, len(obs), gamma_now, positions, velocities)

@@ -51,7 +51,7 @@ from ifds_planner.critics import (
 )
 from ifds_planner.escape import Escape
 from ifds_planner.ifds import modulate
-from ifds_planner.plan import PlannerStatus, PlanResult, predicted_step
+from ifds_planner.plan import Candidates, PlannerStatus, PlanResult, predicted_step
 from ifds_planner.reference import Altitude, CenterlineField
 
 
@@ -185,9 +185,10 @@ class IfdsMpcPlanner:
         return replace(evaluation, cost=evaluation.cost + self.config.w_obstacle * extra,
                        min_gamma=np.minimum(evaluation.min_gamma, g.min(axis=(1, 2))))
 
-    def candidates(self, state: UAVState, obs: ObstacleArrays) -> dict[str, np.ndarray]:
-        """Parameter arrays rho, sigma, theta (C, K), speed (C,), and switches (C,): how
-        many of them differ from the base sides and the last cycle's (ρ, σ, a slower speed)."""
+    def candidates(self, state: UAVState, obs: ObstacleArrays) -> Candidates:
+        """The grid of (ρ, σ, speed scale) times the enumerated sides, the others' sides as last latched or
+        natural; a switch is a side other than the base one, or a ρ, σ or slower speed other than the last
+        cycle's."""
         k = len(obs)
         base = natural_sides(state.position, self._heading_vector(state), obs.center)
         for j, oid in enumerate(obs.ids):
@@ -200,8 +201,8 @@ class IfdsMpcPlanner:
             changed = g != self._last
             changed[:, 2] = g[:, 2] < self._last[2]
             switches = switches + np.sum(changed, axis=1)
-        return {"rho": np.repeat(g[:, :1], k, axis=1), "sigma": np.repeat(g[:, 1:2], k, axis=1),
-                "theta": theta, "speed": g[:, 2], "switches": switches, "grid": g}
+        return Candidates(np.repeat(g[:, :1], k, axis=1), np.repeat(g[:, 1:2], k, axis=1), theta, g[:, 2],
+                          switches, g)
 
     def _grid_and_flips(self, k: int) -> tuple[np.ndarray, np.ndarray]:
         """(ρ, σ, speed scale) per candidate (C, 3), and the side flips (C, min(enumerated_sides, k)) added
@@ -229,11 +230,11 @@ class IfdsMpcPlanner:
         """The river window the rollout projects on: ± the farthest the horizon can fly, and 30 m."""
         return float(self.config.horizon * self.envelope.max_speed * self.envelope.dt + 30.0)
 
-    def rollout(self, state: UAVState, obs: ObstacleArrays, params: dict[str, np.ndarray],
+    def rollout(self, state: UAVState, obs: ObstacleArrays, params: Candidates,
                 altitude: Altitude) -> Rollout:
         env, n = self.envelope, self.config.horizon
         dt = env.dt
-        speed = env.cruise_speed * params["speed"]
+        speed = env.cruise_speed * params.speed
         n_cand = len(speed)
         centers, axes = obs.at(dt * np.arange(n + 1))  # (N+1, K, 3)
         s0 = float(self.field.river.project(state.position).s)
@@ -248,9 +249,9 @@ class IfdsMpcPlanner:
         proj = river.project(p)
         outside[:, 0] = np.abs(proj.lateral) - proj.half_width
         for i in range(n):
-            u = self.field(p, altitude=altitude, projection=proj) * params["speed"][:, None]
-            ubar, _ = modulate(p, u, obs, centers[i], axes[i], params["rho"], params["sigma"],
-                               params["theta"], speed)
+            u = self.field(p, altitude=altitude, projection=proj) * params.speed[:, None]
+            ubar, _ = modulate(p, u, obs, centers[i], axes[i], params.rho, params.sigma,
+                               params.theta, speed)
             v = predicted_step(v, ubar, p, env)  # the modulation deflects vertically too: kept in the band
             p = p + v * dt
             proj = river.project(p, near=proj.segment)
@@ -266,7 +267,7 @@ class IfdsMpcPlanner:
         look_g = gamma(look_pts, obs, center=look_c, axes=look_a)
         g_now = gamma(state.position, obs, center=centers[0], axes=axes[0])
         return Rollout(pos, vel, ref, heading, path_angle, gam, g_now, look_g, proj.s - s0,
-                       np.abs(proj.lateral) / proj.half_width, params["switches"], outside)
+                       np.abs(proj.lateral) / proj.half_width, params.switches, outside)
 
     def score(self, rollout: Rollout) -> np.ndarray:
         total = np.zeros(rollout.positions.shape[0])
@@ -274,7 +275,7 @@ class IfdsMpcPlanner:
             total = total + weight * critic.score(rollout)
         return total
 
-    def evaluate(self, state: UAVState, obs: ObstacleArrays, params: dict[str, np.ndarray],
+    def evaluate(self, state: UAVState, obs: ObstacleArrays, params: Candidates,
                  altitude: Altitude) -> Evaluation:
         """Every candidate rolled out and scored: by the compiled kernel where it applies (a
         CenterlineField, a river window the kernel searches whole), else by the numpy reference."""
@@ -312,11 +313,11 @@ class IfdsMpcPlanner:
         best, feasible = self.choose(roll)
         scale = 1.0 if feasible else self.config.fallback_speed_scale
         if self.optimise:
-            self._last = params["grid"][best].copy()
+            self._last = params.grid[best].copy()
         engaged = roll.gamma_now < self.config.latch_gamma
         for j, oid in enumerate(obs.ids):
             if engaged[j]:
-                self._sides[int(oid)] = float(params["theta"][best, j])
+                self._sides[int(oid)] = float(params.theta[best, j])
         env = self.envelope
         vel, path, best_cost = roll.velocities[best, 1], roll.positions[best], float(cost[best])
         if feasible:

@@ -30,6 +30,23 @@ class PlanResult:
     predicted_path: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # (N+1, 3)
 
 
+@dataclass(frozen=True)
+class Candidates:
+    """One MPC cycle's candidates, C of them against K obstacles (paper §3.4): each an IFDS parameter set
+    (eq. 3-9's ρ, the tangential σ, the side θ each obstacle is passed on) and a speed scale of V0, rolled
+    out over the window of eq. 3-11."""
+
+    rho: np.ndarray  # (C, K) repulsion ρ
+    sigma: np.ndarray  # (C, K) tangential σ
+    theta: np.ndarray  # (C, K) the side each obstacle is passed on [rad]
+    speed: np.ndarray  # (C,) the speed scale of the cruise speed V0
+    switches: np.ndarray  # (C,) how many of them differ from the base sides and the last cycle's choice
+    grid: np.ndarray  # (C, 3) the (ρ, σ, speed scale) grid point each candidate is
+
+    def __len__(self) -> int:
+        return len(self.speed)
+
+
 class Planner(Protocol):
     """One control cycle: state and perceived obstacles (at ``state.t``) → setpoint."""
 

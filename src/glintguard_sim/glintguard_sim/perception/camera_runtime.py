@@ -10,6 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from glintguard_common.pinhole import Pinhole
 from glintguard_common.state import UAVState
 from glintguard_sim.perception.render import ImageRenderer
 from glintguard_sim.perception.shadow_camera import ShadowCamera, ShadowCameraConfig
@@ -19,10 +20,11 @@ from glintguard_sim.world.scenario import Scenario
 @dataclass(frozen=True)
 class Shot:
     """One tick's output: the observed mask (output "mask"; None when the frame was dropped) or the
-    rendered frame (output "image")."""
+    rendered frame and the pinhole it was taken through (output "image")."""
 
     mask: np.ndarray | None = None
     image: np.ndarray | None = None
+    pinhole: Pinhole | None = None
 
 
 class CameraRuntime:
@@ -55,5 +57,5 @@ class CameraRuntime:
             return None
         t = self.mission_time(now)
         if self.renderer is not None:
-            return Shot(image=self.renderer.frame(t, s.position, s.yaw).image)
+            return Shot(image=self.renderer.frame(t, s.position, s.yaw).image, pinhole=self.renderer.pinhole)
         return Shot(mask=self.camera.frame(t, s.position, s.yaw))
