@@ -20,7 +20,9 @@ holds the logic, tested here:
 
 from __future__ import annotations
 
+import math
 import signal
+import time
 from dataclasses import dataclass
 from typing import Any, TypeVar
 
@@ -113,15 +115,21 @@ def publisher(node, topic: Topic, rclpy):
 def subscription(node, topic: Topic, callback, rclpy, drops: str = "", throttle_s: float = 1.0):
     """``node``'s subscription to ``topic``, ``callback`` taking each message. With ``drops`` (what a message
     is, e.g. "odometry"), a message the callback refuses (ValueError: non-finite, mis-sized, unreadable) is
-    dropped with a warning at most every ``throttle_s`` instead of ending the node."""
+    dropped with a warning at most every ``throttle_s`` per subscription, instead of ending the node. (rclpy's
+    own ``throttle_duration_sec`` is kept per line of code: here one line for every subscription, so a bad
+    odometry message would silence the warning of a bad obstacle message that follows it.)"""
     if drops:
         take = callback
+        last_warned = [-math.inf]
 
         def callback(msg) -> None:
             try:
                 take(msg)
             except ValueError as err:
-                node.get_logger().warning(f"{drops} dropped: {err}", throttle_duration_sec=throttle_s)
+                now = time.monotonic()
+                if now - last_warned[0] >= throttle_s:
+                    last_warned[0] = now
+                    node.get_logger().warning(f"{drops} dropped: {err}")
 
     return node.create_subscription(rc.rclpy_types(topic.msgtype), topic.name, callback,
                                     qos_profile(topic.qos, rclpy.qos),
