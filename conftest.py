@@ -1,4 +1,4 @@
-"""Which tests may run side by side (pytest-xdist, ``--dist loadgroup``; tools/core-test runs them so).
+"""Which tests may run side by side (pytest-xdist, ``--dist loadgroup``; tools/test-all runs them so).
 
 The real-time (``live``) tests mostly wait on sockets and autopilots: they run beside each other and beside
 the CPU-bound tests. What cannot be shared stays in one group, run in order on one worker: each real SITL
