@@ -25,7 +25,7 @@ from shapely.validation import explain_validity
 
 from glintguard_common.geodesy import GeoPoint, LocalFrame
 from glintguard_common.river import River
-from glintguard_common.vehicle_model import CLEARANCE_M, TRACKING_P99_M
+from glintguard_common.vehicle_model import TRACKING_P99_M, planner_margins
 from glintguard_sim.mission.dsm import relative_heights, resample_dsm
 from glintguard_sim.mission.geometry import GeoRiver
 from glintguard_sim.world.physical import CELL_M, PhysicalWorld
@@ -43,7 +43,7 @@ START_CLEARANCE_M = 12.0  # the start keeps this far from the predicted shadow (
 # the goal, so far that its whole arrival circle lies outside every vehicle's margin: a goal nearer the shadow is
 # approached head-on at cruise speed while the MPC's rollouts reach beyond it into the margin, so an autopilot
 # running a few metres behind its targets meets an infeasible cycle short of the circle and is led away
-GOAL_CLEARANCE_M = GOAL_RADIUS_M + CLEARANCE_M + max(TRACKING_P99_M.values())
+GOAL_CLEARANCE_M = GOAL_RADIUS_M + max(planner_margins(v)[0] for v in TRACKING_P99_M)
 BANK_MARGIN_M = 60.0  # the grid and the DSM cover the water and this much of its banks
 
 
