@@ -161,7 +161,8 @@ class SigintFlag:
 
 def run(make_nodes, rclpy, args=None) -> None:
     """Init, spin the nodes ``make_nodes`` makes (one factory, or several: the suite in one process,
-    one single-threaded executor) until Ctrl-C (SIGINT) or an external shutdown, then destroy them and
+    one single-threaded executor; each node's ``activate()``, where it has one, is called once all
+    exist, so that no constructor starts a thread) until Ctrl-C (SIGINT) or an external shutdown, then destroy them and
     shut down: exit code 0, no traceback. ``rclpy``: the rclpy module."""
     factories = make_nodes if isinstance(make_nodes, (list, tuple)) else [make_nodes]
     sigint = SigintFlag.install()
@@ -172,6 +173,9 @@ def run(make_nodes, rclpy, args=None) -> None:
         for make in factories:  # a Ctrl-C during a long construction (the kernels' warm-up) is caught too
             nodes.append(make())
             executor.add_node(nodes[-1])
+        for node in nodes:  # what runs beside the executor (the bridge's link loop) starts once all exist
+            if hasattr(node, "activate"):
+                node.activate()
         executor.spin()
     except (KeyboardInterrupt, rclpy.executors.ExternalShutdownException):
         pass

@@ -9,10 +9,12 @@ undulation, NaN when it sends none) and
 and at once on every phase change (the first "commanding" one starts the mission clock
 of the simulated camera). Positions are in the map frame: map = local + the core's map_offset
 (map_origin, or where a geographic mission_file's anchoring placed the vehicle's frame).
-The link is read and the core stepped by a timer at loop_hz on the steady
-clock (the vehicle and MAVLink timeouts live in real time, whatever use_sim_time
-says: a paused sim clock must not stop the target stream); message stamps use the
-node clock.
+The link is read, the core stepped and the new telemetry published at loop_hz by the runtime's
+BridgeLoop, a thread of its own on the steady clock, started by ``activate`` once every node of the
+process exists (node_params.run): the vehicle and MAVLink timeouts live in real time, whatever
+use_sim_time says (a paused sim clock must not stop the target stream), the target stream does not
+wait for another node's callback in a one-process suite, and the executor is not woken 40 times a
+second for it. Message stamps use the node clock.
 Parameters: sim_bridge.runtime.BridgeNodeConfig, all read-only.
 """
 
@@ -29,7 +31,8 @@ from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 from glintguard_common import ros_image as ri
 from glintguard_common.state import UAVState
-from sim_bridge.runtime import BridgeNodeConfig, BridgeRuntime, diagnose
+from sim_bridge.bridge import BridgeStatus
+from sim_bridge.runtime import BridgeLoop, BridgeNodeConfig, BridgeRuntime, diagnose
 
 
 class BridgeNode(Node):
@@ -50,21 +53,36 @@ class BridgeNode(Node):
         node_params.subscription(self, topics.SETPOINT, self.on_setpoint, rclpy)
         self.last_position_time: float | None = None
         self.last_phase = ""
-        steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.create_timer(1.0 / self.config.loop_hz, self.on_loop, clock=steady)
-        self.create_timer(1.0, self.on_diagnostics, clock=steady)
+        self.loop = BridgeLoop(self.runtime, self.steady, self.config.loop_hz, after=self.on_poll)
+        self.create_timer(1.0, self.on_diagnostics, clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    def activate(self) -> None:
+        """Start the link's loop (node_params.run, once every node of the process exists)."""
+        self.loop.start()
 
     def steady(self) -> float:
         return time.monotonic() - self.t0
 
     def on_setpoint(self, msg) -> None:
         # raw numbers: the core rejects (and counts) non-finite ones, clamps the rest into the fence
-        core = self.runtime.core
-        core.set_setpoint(None, self.steady(), rc.xyz(msg.position) - core.map_offset, rc.xyz(msg.velocity), msg.yaw)
+        with self.loop.lock:
+            core = self.runtime.core
+            core.set_setpoint(None, self.steady(), rc.xyz(msg.position) - core.map_offset, rc.xyz(msg.velocity),
+                              msg.yaw)
 
-    def on_loop(self) -> None:
-        if self.runtime.poll(self.steady()).phase != self.last_phase:
-            self.on_diagnostics()
+    def on_poll(self, status: BridgeStatus) -> None:
+        """In the loop's thread, holding its lock: the new telemetry, and the diagnostics on a phase change.
+        A publish that fails (the context shut down by Ctrl-C before the loop stops) is logged while
+        rclpy still runs and never ends the loop, which streams the targets."""
+        try:
+            self.publish_telemetry(status)
+        except Exception as exc:  # the target stream outlives a failed publish
+            if rclpy.ok():
+                self.get_logger().error(f"publishing the telemetry failed: {exc}", throttle_duration_sec=5.0)
+
+    def publish_telemetry(self, status: BridgeStatus) -> None:
+        if status.phase != self.last_phase:
+            self.publish_diagnostics(status)
         core = self.runtime.core
         tel, now = core.telemetry, self.get_clock().now().nanoseconds * 1e-9
         if tel is not None and tel.position is not None and tel.position_time != self.last_position_time \
@@ -79,7 +97,10 @@ class BridgeNode(Node):
                                           rc.rclpy_types))
 
     def on_diagnostics(self) -> None:
-        s = self.runtime.core.status(self.steady())
+        with self.loop.lock:
+            self.publish_diagnostics(self.runtime.core.status(self.steady()))
+
+    def publish_diagnostics(self, s: BridgeStatus) -> None:
         self.last_phase = s.phase
         d = diagnose(s)
         name = f"{self.get_fully_qualified_name()}: MAVLink bridge"  # e.g. /uav1/sim_bridge: one per UAV
@@ -87,6 +108,7 @@ class BridgeNode(Node):
                                          rc.rclpy_types))
 
     def destroy_node(self) -> None:
+        self.loop.stop()
         self.runtime.close()
         super().destroy_node()
 

@@ -1,8 +1,7 @@
 """The bridge on a live link: a pymavlink connection and the bridge core, polled by one caller.
 
-Used by the ROS node (a timer at ``loop_hz``) and by ``glintguard fly`` (``BridgeLoop``: a
-thread of its own, so that planning never delays the target stream); the core itself never
-touches a socket.
+Used by the ROS node and by ``glintguard fly``, each through ``BridgeLoop``: a thread of its own,
+so that planning never delays the target stream; the core itself never touches a socket.
 """
 
 from __future__ import annotations
@@ -89,7 +88,9 @@ class BridgeRuntime:
 
 
 class BridgeLoop:
-    """``runtime.poll`` every 1/``hz`` s on ``clock`` in a background thread, started by ``start``.
+    """``runtime.poll`` every 1/``hz`` s on ``clock`` in a background thread, started by ``start``,
+    and after each poll ``after(status)`` (the ROS node publishes the new telemetry there), both
+    holding ``lock``.
 
     Everyone else touches ``runtime.core`` only while holding ``lock``. In one loop with the
     planner, a slow planning cycle delayed targets by up to 0.22 s in SITL flights; here the
@@ -99,8 +100,9 @@ class BridgeLoop:
     interpreter, and with it the stream, for about 0.1 s.
     """
 
-    def __init__(self, runtime: BridgeRuntime, clock: Callable[[], float], hz: float = 200.0) -> None:
-        self.runtime, self.clock, self.period = runtime, clock, 1.0 / hz
+    def __init__(self, runtime: BridgeRuntime, clock: Callable[[], float], hz: float = 200.0,
+                 after: Callable[[BridgeStatus], None] | None = None) -> None:
+        self.runtime, self.clock, self.period, self.after = runtime, clock, 1.0 / hz, after
         self.lock = threading.Lock()
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="bridge-loop", daemon=True)
@@ -119,5 +121,7 @@ class BridgeLoop:
     def _run(self) -> None:
         while not self._stop.is_set():
             with self.lock:
-                self.runtime.poll(self.clock())
+                status = self.runtime.poll(self.clock())
+                if self.after is not None:
+                    self.after(status)
             time.sleep(self.period)
