@@ -119,9 +119,16 @@ class BridgeLoop:
         gc.unfreeze()
 
     def _run(self) -> None:
+        """Polls on a fixed grid of 1/hz (a sleep of 1/hz after each poll would drift by the poll's
+        time and beat against the core's 20 Hz stream); one that falls behind restarts the grid."""
+        tick = time.monotonic()
         while not self._stop.is_set():
             with self.lock:
                 status = self.runtime.poll(self.clock())
                 if self.after is not None:
                     self.after(status)
-            time.sleep(self.period)
+            tick += self.period
+            delay = tick - time.monotonic()
+            if delay < 0.0:
+                tick, delay = time.monotonic(), 0.0
+            self._stop.wait(delay)
