@@ -72,8 +72,12 @@ class BridgeNode(Node):
 
     def on_poll(self, status: BridgeStatus) -> None:
         """In the loop's thread, holding its lock: the new telemetry, and the diagnostics on a phase change.
-        A publish that fails (the context shut down by Ctrl-C before the loop stops) is logged while
-        rclpy still runs and never ends the loop, which streams the targets."""
+        Nothing is published while the node's clock reads 0 (with use_sim_time: before the first /clock,
+        which the executor's thread takes in): a stamp of 0 is no time. A publish that fails (the context
+        shut down by Ctrl-C before the loop stops) is logged while rclpy still runs and never ends the
+        loop, which streams the targets."""
+        if not self.clock_runs():
+            return
         try:
             self.publish_telemetry(status)
         except Exception as exc:  # the target stream outlives a failed publish
@@ -96,7 +100,12 @@ class BridgeNode(Node):
             self.fix.publish(rc.navsatfix(tel.latitude, tel.longitude, tel.altitude_ellipsoid, tel.gps_fix_type, now,
                                           rc.rclpy_types))
 
+    def clock_runs(self) -> bool:
+        return self.get_clock().now().nanoseconds != 0
+
     def on_diagnostics(self) -> None:
+        if not self.clock_runs():
+            return
         with self.loop.lock:
             self.publish_diagnostics(self.runtime.core.status(self.steady()))
 
