@@ -4,11 +4,18 @@ The real-time (``live``) tests mostly wait on sockets and autopilots: they run b
 the CPU-bound tests. What cannot be shared stays in one group, run in order on one worker: each real SITL
 (one ArduPilot instance 0 and one PX4 per machine: their ports are fixed) and each live module (its
 module-scoped flights). Without pytest-xdist the marks are inert.
+
+Hypothesis's per-example deadline is off: the CPU-bound tests run niced beside the real-time ones, and a
+slow example is not a failure (speed targets are ``make bench``'s).
 """
 
 from __future__ import annotations
 
 import pytest
+from hypothesis import settings
+
+settings.register_profile("glintguard", deadline=None)
+settings.load_profile("glintguard")
 
 AUTOPILOTS = ("ardupilot", "px4")
 

@@ -77,8 +77,13 @@ def test_short_mission_against_the_real_autopilot(vehicle):
 
 def test_with_the_whole_pipeline_gone_the_autopilot_holds(vehicle):
     v, gcs, _ = vehicle
+    c = _engaged(v)
+    try:
+        gcs.request_position()  # the ground station listens from here on (ArduPilot opens its port late)
+        c.fly(3.0, 4.0)  # the bridge streams 4 m/s targets, then it and the planner are gone at once
+    finally:
+        c.close()
     gone = time.monotonic()
-    gcs.request_position()
     # PX4 notices after COM_OF_LOSS_T (1 s) and holds; ArduPilot's GUIDED stops after GUID_TIMEOUT (set to 1 s)
     gcs.poll(7.0)
     travelled = horizontal_drift(gcs.history, gone)

@@ -47,7 +47,7 @@ def test_motion_model():
     np.testing.assert_allclose(a[0, 0], later.semi_axes)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 @given(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1), st.sampled_from([1.0, 2.0, 1.5]),
        st.floats(0, 3.1))
 def test_gradient_matches_finite_differences(x, y, z, e, yaw):

@@ -46,7 +46,7 @@ def test_nothing_moves_before_the_delay():
     assert all(np.all(p == 0.0) for p in before) and np.linalg.norm(after[0]) > 0.0
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25)
 @given(st.floats(2.0, 15.0), st.floats(1.0, 6.0), st.floats(2.0, 40.0), st.floats(-3.0, 3.0))
 @example(8.0, 5.0, 2.0, 1.0)  # low jerk: the velocity loop limit-cycled before its sqrt-controller bound
 @example(5.0, 6.0, 2.0, 1.0)
@@ -65,7 +65,7 @@ def test_speed_acceleration_jerk_and_climb_limits_hold(v_max, a_max, j_max, vz):
     assert v[-50:, 2].min() >= -1.0 - 0.05 and v[-50:, 2].max() <= 2.0 + 0.05
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=50)
 @given(st.floats(3.0, 20.0), st.floats(0.5, 12.0), st.floats(0.5, 3.0), st.floats(0.5, 5.0))
 def test_the_matched_envelope_never_loosens_and_is_idempotent(v_top, a_top, climb, descent):
     model = ResponseModel(max_speed_xy=v_top, max_accel_xy=a_top, max_climb=climb, max_descent=descent)

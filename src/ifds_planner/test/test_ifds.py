@@ -53,7 +53,7 @@ def test_far_field_is_the_reference():
     np.testing.assert_allclose(ubar[0], [3.0, 4.0, 0.0], atol=0.01)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=80)
 @given(st.floats(-60, 60), st.floats(-60, 60), st.floats(-60, 60), st.floats(0, 6.3), st.floats(0.2, 20))
 def test_finite_everywhere(x, y, z, theta, rho):
     obs = ObstacleArrays.from_obstacles([SuperEllipsoid(center=[0, 0, 0], semi_axes=[10, 6, 20], exponents=[2, 1, 2]),
@@ -87,7 +87,7 @@ def test_weights_are_the_full_product():
 
 
 @given(st.floats(0.05, 0.95), st.floats(-np.pi, np.pi), st.floats(-np.pi, np.pi))
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=60)
 def test_inside_the_margin_the_flow_always_leads_out(depth, bearing, heading):
     # a point inside the (expanded) obstacle, Γ < 1, whatever the reference flow's direction:
     # the modulated flow has an outward normal component (the canonical form would reverse an outward flow)
