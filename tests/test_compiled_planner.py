@@ -98,7 +98,9 @@ def _random_problem(rng: np.random.Generator):
     speed = rng.uniform(0.0, 12.0) if rng.random() < 0.3 else 10.0
     state = UAVState(0.0, [xy[0], xy[1], rng.uniform(30, 118)],
                      [speed * np.cos(heading), speed * np.sin(heading), rng.uniform(-1, 1)])
-    obstacles = [SuperEllipsoid(center=[xy[0] + rng.uniform(10, 70), xy[1] + rng.uniform(-30, 30), 80.0],
+    # a fifth of them around the start, whose margin the UAV begins inside (the exit rule binds)
+    ahead = (0.0, 8.0) if rng.random() < 0.2 else (10.0, 70.0)
+    obstacles = [SuperEllipsoid(center=[xy[0] + rng.uniform(*ahead), xy[1] + rng.uniform(-30, 30), 80.0],
                                 semi_axes=[rng.uniform(3, 15), rng.uniform(3, 15), 55.0],
                                 exponents=[rng.choice([1.0, 2.0, 1.5]), rng.choice([1.0, 2.0]), 2.0],
                                 yaw=rng.uniform(0, np.pi), velocity=[rng.normal(0, 1), rng.normal(0, 1), 0.0],
@@ -109,6 +111,7 @@ def _random_problem(rng: np.random.Generator):
         int(rng.integers(0, 3))]
     # a bank margin of 30 m puts the random starts near (or beyond) the bank: the constraint binds
     config = MPCConfig(horizon=int(rng.choice([5, 20, 30])), rho=float(rng.choice([1.5, 1.2])),
+                       exit_speed_m_s=float(rng.choice([0.0, 1.0, 3.0])),
                        bank_constraint=bool(rng.random() < 0.8), bank_margin_m=float(rng.choice([0.0, 30.0])))
     return field, config, state, obs, altitude
 

@@ -60,6 +60,7 @@ class CriticParams(NamedTuple):
     w_smooth: float
     w_terminal: float
     gamma_safe: float
+    exit_gain: float  # ObstacleCritic.exit_gain_m
     mu_heading: float
     mu_path_angle: float
     squared: bool
@@ -136,6 +137,7 @@ class CompiledCycle:
         self.critics = _floats(
             CriticParams, horizon=cfg.horizon, w_tracking=cfg.w_tracking, w_obstacle=cfg.w_obstacle,
             w_smooth=cfg.w_smooth, w_terminal=cfg.w_terminal, gamma_safe=cfg.gamma_safe,
+            exit_gain=planner.obstacle_critic.exit_gain_m,
             mu_heading=cfg.mu_heading, mu_path_angle=cfg.mu_path_angle, squared=bool(cfg.squared_smoothness),
             nominal_progress=terminal.nominal_progress, w_progress=cfg.w_progress, w_lateral=cfg.w_lateral,
             w_lookahead=cfg.w_lookahead, w_switch=cfg.w_switch,

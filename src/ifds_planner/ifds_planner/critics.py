@@ -24,6 +24,7 @@ class Rollout:
     path_angle: np.ndarray  # (C, N+1) θ
     gammas: np.ndarray  # (C, N, K) Γ_w(P_i), i = 1 … N, predicted obstacles
     gamma_now: np.ndarray  # (K,) Γ_w(P_0)
+    floor_end: np.ndarray  # (K,) the least Γ_w(P_N) allowed (ObstacleCritic.end_floor)
     lookahead_gammas: np.ndarray  # (C, L, K) Γ beyond the horizon along the terminal velocity
     progress: np.ndarray  # (C,) arc length gained along the river [m]
     terminal_lateral: np.ndarray  # (C,) |lateral offset| / half-width at P_N
@@ -53,10 +54,22 @@ class ObstacleCritic:
     the paper's 1/(Γ−1) shifted so that φ is continuous at γ_safe.
     A UAV already inside an (expanded) obstacle, Γ_w(P_0) ≤ 1, cannot satisfy
     Γ > 1 at once; for that obstacle the constraint becomes "no deeper than
-    now", Γ_w(P_i) ≥ Γ_w(P_0), so that the way out stays feasible.
+    now", Γ_w(P_i) ≥ Γ_w(P_0), so that the way out stays feasible, and the
+    window's end must lie ``exit_gain_m`` further out (``end_floor``): "no
+    deeper" alone is measured against each cycle's new estimate of the
+    obstacle, and a perceived shadow whose extent changes from frame to frame
+    lets the floor sink a little each cycle, so that the UAV could ride inside
+    a shadow's margin, and on into the shadow, with a feasible plan.
     """
 
     gamma_safe: float = 1.2
+    exit_gain_m: float = 0.0
+
+    def end_floor(self, gamma_now: np.ndarray, axes: np.ndarray, exponents: np.ndarray) -> np.ndarray:
+        """(K,) the least Γ_w(P_N) allowed, for Γ_w(P_0) (K,) and the expanded semi-axes and exponents
+        (K, 3) now (``exit_floor``, obstacle by obstacle)."""
+        return np.array([exit_floor(g, float(np.min(a[:2])), float(np.max(e[:2])), self.exit_gain_m)
+                         for g, a, e in zip(gamma_now, axes, exponents, strict=True)])
 
     def shell_penalty(self, g: np.ndarray) -> np.ndarray:
         """φ(Γ) elementwise for Γ > 1 (0 for Γ ≤ 1: the constraint handles those)."""
@@ -64,16 +77,29 @@ class ObstacleCritic:
         return np.where(shell, 1.0 / np.maximum(g - 1.0, 1e-9) - 1.0 / (self.gamma_safe - 1.0), 0.0)
 
     def score(self, r: Rollout) -> np.ndarray:
-        return self.score_gammas(r.gammas, r.gamma_now)
+        return self.score_gammas(r.gammas, r.gamma_now, r.floor_end)
 
-    def score_gammas(self, g: np.ndarray, gamma_now: np.ndarray) -> np.ndarray:
-        """The score of Γ (C, N, K) along each rollout, given Γ (K,) at its start."""
+    def score_gammas(self, g: np.ndarray, gamma_now: np.ndarray, floor_end: np.ndarray) -> np.ndarray:
+        """The score of Γ (C, N, K) along each rollout, given Γ (K,) at its start and the least Γ (K,)
+        allowed at its end."""
         if g.shape[-1] == 0:
             return np.zeros(g.shape[0])
         cost = self.shell_penalty(g).sum(axis=(1, 2))
         floor = np.minimum(gamma_now, 1.0)
         bad = np.any(np.where(floor < 1.0, g < floor, g <= 1.0), axis=(1, 2))
+        bad |= np.any(np.where(floor_end < 1.0, g[:, -1] < floor_end, g[:, -1] <= 1.0), axis=1)
         return np.where(bad, np.inf, cost)
+
+
+def exit_floor(gamma_now: float, min_axis: float, exponent: float, gain_m: float) -> float:
+    """The least Γ allowed at the window's end for an obstacle with Γ = ``gamma_now`` at its start: 1
+    (outside) from outside; from inside, the point ``gain_m`` further out, Γ = (Γ_now^{1/2e} + gain/a)^{2e}
+    with a the least horizontal semi-axis and e the exponent (exact for a circle, as escape.clearance),
+    at most 1. A scalar function: the compiled kernel calls it too."""
+    if gamma_now >= 1.0:
+        return 1.0
+    r = gamma_now ** (0.5 / exponent) + gain_m / min_axis
+    return min(r ** (2.0 * exponent), 1.0)
 
 
 @dataclass(frozen=True)

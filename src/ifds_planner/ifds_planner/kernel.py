@@ -26,6 +26,7 @@ from numba import njit
 
 from glintguard_common.river import TIE_M2, WHOLE_SEARCH_VERTICES
 from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M
+from ifds_planner.critics import exit_floor
 
 EPS = 1e-9
 SQRT_EPS = math.sqrt(EPS)
@@ -257,6 +258,9 @@ def _wrap(a):
     return np.pi - (np.pi - a) % (2.0 * np.pi)
 
 
+_exit_floor = njit(cache=True, nogil=True)(exit_floor)
+
+
 @njit(cache=True, nogil=True)
 def _obstacle_terms(gam, n_obs, floor, gamma_safe):
     """φ(Γ) summed over the obstacles (critics.ObstacleCritic), whether a constraint is broken, min Γ."""
@@ -296,7 +300,10 @@ def rollout_score(p0, v0, scale, rho, sigma, theta, switches, obstacles, look_d,
     cost, min_gamma, gamma_now = np.empty(n_cand), np.empty(n_cand), np.empty(n_obs)
     for k in range(n_obs):
         gamma_now[k] = gamma_grad(p0[0], p0[1], p0[2], centers[0], inv_axes[0], cos_yaw, sin_yaw, two_e, k)[0]
-    floor = np.minimum(gamma_now, 1.0)
+    floor, floor_end = np.minimum(gamma_now, 1.0), np.empty(n_obs)
+    for k in range(n_obs):
+        floor_end[k] = _exit_floor(gamma_now[k], 1.0 / max(inv_axes[0][k, 0], inv_axes[0][k, 1]),
+                                   max(exponents[k, 0], exponents[k, 1]), cp.exit_gain)
     s0 = project(p0[0], p0[1], -1, 0, cl.shape[0], cl, tang, seglen, arc)[1]
     lo, hi = window(arc, s0, window_half_length)
     seg0, s_0, lat0 = project(p0[0], p0[1], -1, lo, hi, cl, tang, seglen, arc)
@@ -345,9 +352,9 @@ def rollout_score(p0, v0, scale, rho, sigma, theta, switches, obstacles, look_d,
             bad_env |= (abs(dpsi) > e.max_heading_step + 1e-9 or th1 < e.min_path_angle - 1e-9
                         or th1 > e.max_path_angle + 1e-9 or pz < z_low or pz > z_high)  # eq. 3-6
             psi, th = psi1, th1
-        for k in range(n_obs):  # Γ at P_N
+        for k in range(n_obs):  # Γ at P_N, out by the exit gain from inside a margin
             gam[k] = gamma_grad(px, py, pz, centers[n], inv_axes[n], cos_yaw, sin_yaw, two_e, k)[0]
-        sh, bad, g_min = _obstacle_terms(gam, n_obs, floor, cp.gamma_safe)
+        sh, bad, g_min = _obstacle_terms(gam, n_obs, floor_end, cp.gamma_safe)
         shell, bad_obs, low = shell + sh, bad_obs | bad, min(low, g_min)
         # terminal: progress, lateral offset, obstacles met beyond the window along the terminal velocity
         vn = max(math.sqrt(vx * vx + vy * vy + vz * vz), 1e-9)

@@ -59,6 +59,7 @@ from ifds_planner.reference import Altitude, CenterlineField
 class MPCConfig:
     horizon: int = 20  # N (Table 1)
     gamma_safe: float = 1.2  # γ_safe (Table 1)
+    exit_speed_m_s: float = 1.0  # from inside an obstacle's margin, out at least this fast (ObstacleCritic)
     rho: float = 1.5  # ρ₀ (Table 1)
     sigma: float = 1.0  # σ₀
     rho_scales: tuple[float, ...] = (0.5, 1.0, 2.0)
@@ -99,6 +100,8 @@ class MPCConfig:
             raise ValueError("ρ, σ and their candidate grids must be positive and non-empty")
         if not 0 < self.fallback_speed_scale <= 1 or self.max_obstacles < 1 or self.enumerated_sides < 0:
             raise ValueError("invalid fallback_speed_scale, max_obstacles or enumerated_sides")
+        if self.exit_speed_m_s < 0:
+            raise ValueError("exit_speed_m_s must be >= 0")
 
 
 TIE = 1e-9  # relative: costs (or clearances) this close are equal (IfdsMpcPlanner.choose)
@@ -129,7 +132,8 @@ class IfdsMpcPlanner:
         self.config = config or MPCConfig()
         self.optimise = optimise
         c = self.config
-        self.obstacle_critic = ObstacleCritic(c.gamma_safe)  # also scores the obstacles beyond the K (_checked)
+        # also scores the obstacles beyond the K (_checked)
+        self.obstacle_critic = ObstacleCritic(c.gamma_safe, c.exit_speed_m_s * c.horizon * envelope.dt)
         self.terminal_critic = TerminalCritic(c.horizon * envelope.cruise_speed * envelope.dt, c.w_progress,
                                               c.w_lateral, c.w_lookahead, c.w_switch)
         self.critics = [
@@ -181,7 +185,8 @@ class IfdsMpcPlanner:
         centers, axes = others.at(t)
         g = gamma(evaluation.positions[:, 1:], others, center=centers[1:], axes=axes[1:])
         g_now = gamma(state.position, others, center=centers[0], axes=axes[0])
-        extra = self.obstacle_critic.score_gammas(g, g_now)
+        extra = self.obstacle_critic.score_gammas(g, g_now, self.obstacle_critic.end_floor(g_now, axes[0],
+                                                                                             others.exponents))
         return replace(evaluation, cost=evaluation.cost + self.config.w_obstacle * extra,
                        min_gamma=np.minimum(evaluation.min_gamma, g.min(axis=(1, 2))))
 
@@ -266,7 +271,8 @@ class IfdsMpcPlanner:
         look_c, look_a = obs.at(n * dt + look_d / env.cruise_speed)
         look_g = gamma(look_pts, obs, center=look_c, axes=look_a)
         g_now = gamma(state.position, obs, center=centers[0], axes=axes[0])
-        return Rollout(pos, vel, ref, heading, path_angle, gam, g_now, look_g, proj.s - s0,
+        floor_end = self.obstacle_critic.end_floor(g_now, axes[0], obs.exponents)
+        return Rollout(pos, vel, ref, heading, path_angle, gam, g_now, floor_end, look_g, proj.s - s0,
                        np.abs(proj.lateral) / proj.half_width, params.switches, outside)
 
     def score(self, rollout: Rollout) -> np.ndarray:

@@ -129,6 +129,24 @@ def test_no_obstacles_tracks_the_river(straight_river):
         np.testing.assert_allclose(result.setpoint.velocity, [10.0, 0.0, 0.0], atol=1e-6)
 
 
+@pytest.mark.parametrize("exit_speed", [1.0, 2.0])
+def test_from_inside_a_margin_every_feasible_plan_gets_out_at_the_exit_speed(straight_river, exit_speed):
+    """A UAV 13 m from the centre of a 10 m shadow with a 6 m margin, flying round it: a plan that stays 13 m
+    off is "no deeper than now", but the window's end must lie exit speed × N·ΔT further from the circle."""
+    obs = ObstacleArrays.from_obstacles([column(100.0, 13.0)]).with_margin(6.0)
+    start = state(100.0, 0.0, 10.0, 0.0)
+    config = MPCConfig(exit_speed_m_s=exit_speed)
+    result = IfdsMpcPlanner(CenterlineField(straight_river), ENV, config).plan(start, obs)
+    gain = exit_speed * config.horizon * ENV.dt
+    if result.status.feasible:
+        end = result.predicted_path[-1, :2]
+        assert np.hypot(end[0] - 100.0, end[1] - 13.0) >= 13.0 + gain - 1e-6
+    # without the rule the cheapest plan ends less far out: the rule is what moves it
+    loose = IfdsMpcPlanner(CenterlineField(straight_river), ENV, MPCConfig(exit_speed_m_s=0.0)).plan(start, obs)
+    assert loose.status.feasible
+    assert np.hypot(*(loose.predicted_path[-1, :2] - [100.0, 13.0])) < 13.0 + gain
+
+
 def test_start_inside_an_obstacle_never_gives_nan(straight_river):
     core = PlannerCore(IfdsMpcPlanner(CenterlineField(straight_river), ENV), ENV)
     core.on_state(state())
