@@ -95,9 +95,11 @@ def exit_floor(gamma_now: float, min_axis: float, exponent: float, gain_m: float
     """The least Γ allowed at the window's end for an obstacle with Γ = ``gamma_now`` at its start: 1
     (outside) from outside; from inside, the point ``gain_m`` further out, Γ = (Γ_now^{1/2e} + gain/a)^{2e}
     with a the least horizontal semi-axis and e the exponent (exact for a circle, as escape.clearance),
-    at most 1. A scalar function: the compiled kernel calls it too."""
+    at most 1; with no gain, Γ_now itself ("no deeper"). A scalar function: the compiled kernel calls it too."""
     if gamma_now >= 1.0:
         return 1.0
+    if gain_m <= 0.0:
+        return gamma_now
     r = gamma_now ** (0.5 / exponent) + gain_m / min_axis
     return min(r ** (2.0 * exponent), 1.0)
 

@@ -51,7 +51,7 @@ class Result:
 SIM = "our simulator (the vehicle calibrated against the ArduPilot SITL)"
 CAMPAIGN = Result("results/campaign", "glintguard campaign --scenario dense,sparse --runs 50 --seed 0", SIM)
 PERCEPTION = {p: Result(f"results/physical-{p}", f"glintguard campaign --scenario physical --algorithms ifds_mpc "
-                        f"--perception {p} --runs 50 --seed 400", SIM) for p in ("world", "camera", "image")}
+                        f"--perception {p} --runs 50 --seed 500", SIM) for p in ("world", "camera", "image")}
 ABLATION = Result("results/dfaa-ablation", "glintguard dfaa-ablation --runs 50 --seed 0", SIM)
 SITL = Result("sitl-campaign", "glintguard sitl-campaign --scenario dense,physical --runs 5 --seed 200",
               "the real ArduPilot Copter SITL and PX4 SITL (SIH) of ../shared/sitl")
