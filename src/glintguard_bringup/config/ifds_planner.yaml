@@ -12,6 +12,7 @@ ifds_planner:
     mpc:
       horizon: 20
       gamma_safe: 1.2
+      exit_speed_m_s: 1.0
       rho: 1.5
       sigma: 1.0
       rho_scales: [0.5, 1.0, 2.0]
