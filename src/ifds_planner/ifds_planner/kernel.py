@@ -298,12 +298,12 @@ def rollout_score(p0, v0, scale, rho, sigma, theta, switches, obstacles, look_d,
                 look_centers[j], look_inv_axes[j])
     pos, vel = np.empty((n_cand, n + 1, 3)), np.empty((n_cand, n + 1, 3))
     cost, min_gamma, gamma_now = np.empty(n_cand), np.empty(n_cand), np.empty(n_obs)
+    floor_end = np.empty(n_obs)
     for k in range(n_obs):
         gamma_now[k] = gamma_grad(p0[0], p0[1], p0[2], centers[0], inv_axes[0], cos_yaw, sin_yaw, two_e, k)[0]
-    floor, floor_end = np.minimum(gamma_now, 1.0), np.empty(n_obs)
-    for k in range(n_obs):
         floor_end[k] = _exit_floor(gamma_now[k], 1.0 / max(inv_axes[0][k, 0], inv_axes[0][k, 1]),
                                    max(exponents[k, 0], exponents[k, 1]), cp.exit_gain)
+    floor = np.minimum(gamma_now, 1.0)
     s0 = project(p0[0], p0[1], -1, 0, cl.shape[0], cl, tang, seglen, arc)[1]
     lo, hi = window(arc, s0, window_half_length)
     seg0, s_0, lat0 = project(p0[0], p0[1], -1, lo, hi, cl, tang, seglen, arc)
