@@ -42,13 +42,22 @@ def docker(*args: str, check: bool = True, timeout: float = 300.0, stderr: bool 
     return run.stderr if stderr else run.stdout
 
 
-def container(name: str, data: Path, command: list[str], mounts: tuple[str, ...] = ()) -> str:
-    """A detached container of the image on the host network, /data = ``data``; its name."""
+def detached(name: str, *args: str) -> str:
+    """``docker run -d --name NAME`` on the host network in this ROS domain, with ``args`` (options, the
+    image, its command); its name. One that does not start is removed here, not left behind: with the
+    vfs driver every container holds two copies of the image."""
     domain = os.environ.get("ROS_DOMAIN_ID", "0")
-    volumes = [a for m in (f"{data}:/data", *mounts) for a in ("-v", m)]
-    docker("run", "-d", "--name", name, "--network", "host", "-e", f"ROS_DOMAIN_ID={domain}", *volumes, IMAGE,
-           *command)
+    try:
+        docker("run", "-d", "--name", name, "--network", "host", "-e", f"ROS_DOMAIN_ID={domain}", *args)
+    except RuntimeError:
+        docker("rm", "-f", name, check=False, timeout=120.0)
+        raise
     return name
+
+
+def container(name: str, data: Path, command: list[str], mounts: tuple[str, ...] = ()) -> str:
+    """A detached container of the image, /data = ``data``; its name."""
+    return detached(name, *[a for m in (f"{data}:/data", *mounts) for a in ("-v", m)], IMAGE, *command)
 
 
 def vehicle_command() -> tuple[list[str], tuple[str, ...], str]:

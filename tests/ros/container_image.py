@@ -9,7 +9,6 @@ naming the image."""
 from __future__ import annotations
 
 import ast
-import os
 import shutil
 import subprocess
 import time
@@ -20,7 +19,7 @@ import pytest
 
 pytest.importorskip("rclpy", reason="ROS 2 Jazzy (rclpy) is not sourced: make test-ros runs these")
 
-from .container_flight import IMAGE, docker  # noqa: E402
+from .container_flight import IMAGE, detached, docker  # noqa: E402
 from .graph import REPO, ros2  # noqa: E402
 
 NAMESPACE = "/smoke"
@@ -81,10 +80,9 @@ def test_each_node_runs_in_the_image_and_is_seen_from_the_host(tmp_path: Path) -
             if exe != "sim_bridge_node"]
     runs.append(f"ros2 run sim_bridge sim_bridge_node --ros-args -r __ns:={NAMESPACE} --params-file "
                 f"{config}/sim_bridge.yaml &")
-    name = f"glintguard-smoke-{uuid.uuid4().hex[:8]}"
-    domain = os.environ.get("ROS_DOMAIN_ID", "0")
-    docker("run", "-d", "--name", name, "--network", "host", "-e", f"ROS_DOMAIN_ID={domain}", IMAGE, "bash", "-c",
-           "glintguard scenario --scenario dense --seed 3 --out /tmp/m.json || exit 1; " + " ".join(runs) + " wait")
+    name = detached(f"glintguard-smoke-{uuid.uuid4().hex[:8]}", IMAGE, "bash", "-c",
+                    "glintguard scenario --scenario dense --seed 3 --out /tmp/m.json || exit 1; " + " ".join(runs)
+                    + " wait")
     expected = {f"{NAMESPACE}/{yaml.get(exe, pkg)}" for pkg, exe in NODES}
     try:
         seen: set[str] = set()

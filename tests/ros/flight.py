@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import csv
 import math
-import tempfile
+import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,6 +22,8 @@ from launch.launch_description_sources import PythonLaunchDescriptionSource
 from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 from glintguard_sim.world.scenario import Scenario, generate
+
+from .graph import REPO
 
 NAMESPACE = "/uav1"
 SUN_UTC = "2024-07-15T04:00:00"  # noon at the site: the predictor's sun is up (the physical family: its own)
@@ -58,11 +60,18 @@ class Flight:
     port: int
     autopilot: str = "vehicle-sim"
     camera_output: str = "mask"
-    out: Path = field(default_factory=lambda: Path(tempfile.mkdtemp(prefix="glintguard_ros_flight_")))
+    out: Path | None = None  # default: out/ros-flights/<family>-<seed>-<camera output>-<autopilot>, emptied
     sitl: object = None
     mission: Scenario | None = None  # a geographic mission instead of (family, seed); the vehicle boots at home
     home: tuple[float, float, float] | None = None  # (lat, lon, altitude AMSL) of the vehicle simulator
     sun_utc: str = ""  # the predictor's sun (default: the scenario's, else SUN_UTC)
+
+    def __post_init__(self) -> None:
+        """The flight's folder (mission, bag, logs, results) in the clone's out/, emptied when the flight
+        starts: the last run of each flight stays there to look at, and runs do not pile up (a bag is
+        ~170 MB)."""
+        if self.out is None:
+            self.out = REPO / "out" / "ros-flights" / f"{self.family}-{self.seed}-{self.camera_output}-{self.autopilot}"
 
     @property
     def mission_file(self) -> Path:
@@ -80,6 +89,8 @@ class Flight:
         return Scenario.load(self.mission_file)
 
     def launch_description(self, ready) -> LaunchDescription:
+        shutil.rmtree(self.out, ignore_errors=True)
+        self.out.mkdir(parents=True)
         scenario = self.mission or generate(self.family, self.seed)
         scenario.save(self.mission_file)
         sun_utc = self.sun_utc or (scenario.world.utc if scenario.world is not None else SUN_UTC)  # the frames' sun
