@@ -25,7 +25,7 @@ import pytest
 
 from glintguard_sim.flight.closed_loop import SimConfig
 from glintguard_sim.live import sitl
-from glintguard_sim.live.fly import FlyConfig, fly
+from glintguard_sim.live.fly import MAX_TARGET_GAP_S, FlyConfig, fly
 from glintguard_sim.live.sitl_campaign import Flight
 from sim_bridge.safety import Geofence
 
@@ -65,7 +65,7 @@ def test_short_mission_against_the_real_autopilot(vehicle):
                   SimConfig(vehicle="point_mass"), log=lambda _line: None)
     assert summary["bridge_phase"] == "commanding" and summary["flight_time_s"] >= 24.0, summary["reason"]
     assert not summary["collided"] and summary["min_obstacle_distance_m"] > 0.0
-    assert summary["setpoint_rate_hz"] >= 19.0 and summary["max_setpoint_gap_s"] <= 0.1
+    assert summary["setpoint_rate_hz"] >= 19.0 and summary["max_setpoint_gap_s"] <= MAX_TARGET_GAP_S
     params = summary["vehicle_parameters"]
     if v.autopilot == "px4":
         assert params["COM_OBL_RC_ACT"] == 5.0  # read back from the vehicle after the set

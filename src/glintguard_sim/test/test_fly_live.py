@@ -14,6 +14,8 @@ import sys
 import numpy as np
 import pytest
 
+from glintguard_sim.live.fly import MAX_TARGET_GAP_S
+
 FLAVOURS = ("px4", "ardupilot")
 pytestmark = pytest.mark.live
 
@@ -61,7 +63,7 @@ def test_reaches_the_goal_without_collision(flights, flavour):
 def test_setpoints_stream_at_20_hz_without_gaps(flights, flavour):
     summary, _, _ = flights[flavour]
     assert summary["setpoint_rate_hz"] >= 19.0  # the bridge streams at 20 Hz in its own thread
-    assert summary["max_setpoint_gap_s"] <= 0.1
+    assert summary["max_setpoint_gap_s"] <= MAX_TARGET_GAP_S
 
 
 @pytest.mark.parametrize("flavour, sequence", [("px4", ["AUTO.LOITER", "OFFBOARD", "AUTO.LOITER"]),

@@ -64,6 +64,12 @@ from sim_bridge.params import speed_limits
 from sim_bridge.runtime import BridgeLoop, BridgeNodeConfig, BridgeRuntime
 from sim_bridge.safety import Geofence
 
+# The target stream's bound, held by the tests of every flight: 20 Hz (BridgeLoop), never two beats in a row
+# missed (a gap under three periods). One beat late is the scheduler of a loaded machine (2 cores beside
+# the SITLs); the autopilots' own limits are far above it: PX4 leaves offboard below 2 Hz, and the bridge
+# sets ArduPilot's GUID_TIMEOUT to 1 s.
+MAX_TARGET_GAP_S = 0.15
+
 
 @dataclass(frozen=True)
 class FlyConfig:
