@@ -1,6 +1,7 @@
 """The real-SITL campaign and tracking-budget numbers docs/bridge.md quotes are the committed data's own
 (docs/data/sitl-campaign, written by ``glintguard sitl-campaign`` and ``tracking-budget``)."""
 
+import csv
 import json
 from dataclasses import replace
 from pathlib import Path
@@ -20,7 +21,8 @@ def test_bridge_md_carries_the_summary_and_the_budget_rows_as_written():
 
 
 def test_bridge_md_carries_the_flights_with_the_margins_as_written():
-    for summary in ("sitl-validation/summary.md", "sitl-validation/px4-alone/summary.md"):
+    for summary in ("sitl-validation/summary.md", "sitl-validation/px4-alone/summary.md",
+                    "sitl-validation/physical-no-floor/summary.md", "sitl-validation/physical-exit-rule/summary.md"):
         assert (DATA.parent / summary).read_text().strip() in BRIDGE
 
 
@@ -56,3 +58,11 @@ def test_the_planner_flies_with_the_committed_budget_s_margins():
         assert replace(SimConfig(vehicle="point_mass"), vehicle=autopilot).margins == (margin, replan)
         assert replan < 0.5 * margin  # the re-anchor distance well under the margin
 
+
+
+def test_readme_quotes_the_latest_physical_flights():
+    with (DATA.parent / "sitl-validation" / "physical-exit-rule" / "runs.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    successes = sum(row["success"] in ("1", "True") for row in rows)
+    readme = " ".join((REPO / "README.md").read_text().split())
+    assert f"{successes} of {len(rows)} on the real SITLs" in readme
