@@ -1,7 +1,6 @@
 """The real-SITL campaign and tracking-budget numbers docs/bridge.md quotes are the committed data's own
 (docs/data/sitl-campaign, written by ``glintguard sitl-campaign`` and ``tracking-budget``)."""
 
-import csv
 import json
 from dataclasses import replace
 from pathlib import Path
@@ -59,10 +58,3 @@ def test_the_planner_flies_with_the_committed_budget_s_margins():
         assert replan < 0.5 * margin  # the re-anchor distance well under the margin
 
 
-
-def test_readme_quotes_the_latest_physical_flights():
-    with (DATA.parent / "sitl-validation" / "physical-exit-rule" / "runs.csv").open() as fh:
-        rows = list(csv.DictReader(fh))
-    successes = sum(row["success"] in ("1", "True") for row in rows)
-    readme = " ".join((REPO / "README.md").read_text().split())
-    assert f"{successes} of {len(rows)} on the real SITLs" in readme

@@ -53,8 +53,11 @@ CAMPAIGN = Result("results/campaign", "glintguard campaign --scenario dense,spar
 PERCEPTION = {p: Result(f"results/physical-{p}", f"glintguard campaign --scenario physical --algorithms ifds_mpc "
                         f"--perception {p} --runs 50 --seed 500", SIM) for p in ("world", "camera", "image")}
 ABLATION = Result("results/dfaa-ablation", "glintguard dfaa-ablation --runs 50 --seed 0", SIM)
-SITL = Result("sitl-campaign", "glintguard sitl-campaign --scenario dense,physical --runs 5 --seed 200",
-              "the real ArduPilot Copter SITL and PX4 SITL (SIH) of ../shared/sitl")
+REAL = "the real ArduPilot Copter SITL and PX4 SITL (SIH) of ../shared/sitl"
+SITL = Result("sitl-campaign", "glintguard sitl-campaign --scenario dense,physical --runs 5 --seed 200", REAL)
+# the physical family again with the current planner (the exit rule), 10 unseen seeds per condition
+SITL_PHYSICAL = Result("sitl-validation/physical-exit-rule",
+                       "glintguard sitl-campaign --scenario physical --runs 10 --seed 550", REAL)
 PERCEPTION_NAMES = {"world": "the whole river's raster", "camera": "the camera's footprint (a perfect detector)",
                     "image": "shadows segmented from rendered camera frames"}
 
@@ -128,9 +131,10 @@ def ablation_gain_pct(root: Path) -> float:
     return 100.0 * (on / off - 1.0)
 
 
-def sitl_table(root: Path) -> list[str]:
+def sitl_table(root: Path, result: Result = SITL) -> list[str]:
     rows = []
-    for (scenario, autopilot, condition), rs in _group(SITL.runs(root), "scenario", "autopilot", "condition").items():
+    for (scenario, autopilot, condition), rs in _group(result.runs(root), "scenario", "autopilot",
+                                                       "condition").items():
         rows.append([scenario, f"{autopilot} {condition}", f"{int(_col(rs, 'success').sum())} of {len(rs)}",
                      f"{_col(rs, 'min_obstacle_distance_m').min():.1f} m",
                      f"{int(_col(rs, 'sim_success').sum())} of {len(rs)}"])
@@ -174,7 +178,10 @@ def results_md(root: Path = DATA) -> str:
              "## DFAA: lowering the altitude in a narrow channel", "", _source(ABLATION), "",
              *ablation_table(root), f"DFAA gains **{ablation_gain_pct(root):+.0f} %** effective data (valid water "
              "pixels per second) over the fixed-altitude flight.", "",
-             "## Against the real autopilots", "", _source(SITL), "", *sitl_table(root)]
+             "## Against the real autopilots", "", _source(SITL), "", *sitl_table(root),
+             "The physical family again with the current planner (the exit rule), on 10 unseen seeds per "
+             "condition:", "",
+             _source(SITL_PHYSICAL), "", *sitl_table(root, SITL_PHYSICAL)]
     return "\n".join(parts)
 
 
@@ -182,7 +189,7 @@ def readme_block(root: Path = DATA) -> str:
     camp = _group(CAMPAIGN.runs(root), "scenario", "algorithm")
     dense = {a: rs for (f, a), rs in camp.items() if f == "dense"}
     perception = {p: r.runs(root) for p, r in PERCEPTION.items()}
-    sitl = SITL.runs(root)
+    sitl, physical = SITL.runs(root), SITL_PHYSICAL.runs(root)
     lines = [BEGIN, f"**In {SIM}** (`make campaign`), the dense family, {len(dense['ifds_mpc'])} seeds:", "",
              *_table(["", *FLIGHT_HEADER],
                      [[ALGORITHM_NAMES.get(a, a), *_flight_cells(rs)] for a, rs in dense.items()]),
@@ -192,7 +199,11 @@ def readme_block(root: Path = DATA) -> str:
              f"footprint and {_pct(perception['image'], 'success')} on shadows segmented from camera frames. DFAA "
              f"gains {ablation_gain_pct(root):+.0f} % effective data in the narrow family. **On the real "
              f"SITLs** (ArduPilot calm and in wind, PX4 calm): {int(_col(sitl, 'success').sum())} of {len(sitl)} "
-             f"dense and physical missions. {sitl_budget(root)} Every table: [docs/results.md](docs/results.md).",
+             f"dense and physical missions. {sitl_budget(root)} With the current planner, the physical family on "
+             f"{len({r['seed'] for r in physical})} further unseen seeds per condition: "
+             f"{int(_col(physical, 'success').sum())} of {len(physical)}, worst clearance "
+             f"{_col(physical, 'min_obstacle_distance_m').min():.1f} m. Every table: "
+             f"[docs/results.md](docs/results.md).",
              END]
     return "\n".join(lines)
 
