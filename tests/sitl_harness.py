@@ -138,6 +138,20 @@ class GroundStation:
         self._start()
         time.sleep(seconds)
 
+    def read_mode_at(self, mode: str, since: float, timeout_s: float) -> float:
+        """The monotonic time at which this link first read ``mode`` after ``since``, waiting up to
+        ``timeout_s``. This link lags behind the bridge's own: what it read before then is older news."""
+        self._start()
+        end = time.monotonic() + timeout_s
+        while True:
+            with self._lock:
+                seen = next((when for when, m, _ in self.history if when > since and m == mode), None)
+            if seen is not None or time.monotonic() > end:
+                break
+            time.sleep(0.05)
+        assert seen is not None, f"the ground station did not read {mode} within {timeout_s} s"
+        return seen
+
     def modes_since(self, t: float) -> set[str]:
         """The modes of the heartbeats read after monotonic time ``t``."""
         with self._lock:

@@ -174,16 +174,17 @@ def test_a_pilot_taking_over_is_never_fought(vehicle):
     v, gcs, _ = vehicle
     c = _engaged(v)
     try:
+        gcs.poll(1.5)  # the ground station on the link (PX4 adopts its first heartbeat's sender) before it acts
         c.fly(2.0, 3.0)
+        asked = time.monotonic()
         gcs.set_mode(HOLD[v.autopilot])
         c.wait_for("released", 5.0, feed_speed=3.0)
         released = c.clock()
-        after_release = time.monotonic()
         c.fly(3.0, 3.0)  # the planner goes on asking
         assert len(c.targets_since(released + 0.1)) == 0
         gcs.poll(1.5)
-        # still the pilot's mode: nothing switched it back
-        assert gcs.modes_since(after_release) == {HOLD[v.autopilot]}, c.lines
+        # still the pilot's mode, from when the ground station itself read it: nothing switched it back
+        assert gcs.modes_since(gcs.read_mode_at(HOLD[v.autopilot], asked, 5.0)) == {HOLD[v.autopilot]}, c.lines
         assert any("pilot or failsafe" in line for line in c.lines)
     finally:
         c.close()
