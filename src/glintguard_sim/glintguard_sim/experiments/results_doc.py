@@ -75,6 +75,10 @@ def _col(rows: list[dict], name: str) -> np.ndarray:
     return np.array([float(r[name]) for r in rows])
 
 
+def _seeds(rows: list[dict]) -> int:
+    return len({r["seed"] for r in rows})
+
+
 def _pct(rows: list[dict], name: str) -> str:
     return f"{100.0 * _col(rows, name).mean():.0f} %"
 
@@ -179,8 +183,8 @@ def results_md(root: Path = DATA) -> str:
              *ablation_table(root), f"DFAA gains **{ablation_gain_pct(root):+.0f} %** effective data (valid water "
              "pixels per second) over the fixed-altitude flight.", "",
              "## Against the real autopilots", "", _source(SITL), "", *sitl_table(root),
-             "The physical family again with the current planner (the exit rule), on 10 unseen seeds per "
-             "condition:", "",
+             f"The physical family again with the current planner (the exit rule), on "
+             f"{_seeds(SITL_PHYSICAL.runs(root))} unseen seeds per condition:", "",
              _source(SITL_PHYSICAL), "", *sitl_table(root, SITL_PHYSICAL)]
     return "\n".join(parts)
 
@@ -200,7 +204,7 @@ def readme_block(root: Path = DATA) -> str:
              f"gains {ablation_gain_pct(root):+.0f} % effective data in the narrow family. **On the real "
              f"SITLs** (ArduPilot calm and in wind, PX4 calm): {int(_col(sitl, 'success').sum())} of {len(sitl)} "
              f"dense and physical missions. {sitl_budget(root)} With the current planner, the physical family on "
-             f"{len({r['seed'] for r in physical})} further unseen seeds per condition: "
+             f"{_seeds(physical)} further unseen seeds per condition: "
              f"{int(_col(physical, 'success').sum())} of {len(physical)}, worst clearance "
              f"{_col(physical, 'min_obstacle_distance_m').min():.1f} m. Every table: "
              f"[docs/results.md](docs/results.md).",
