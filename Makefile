@@ -26,18 +26,27 @@ PKGS   := src/glintguard_common src/ifds_planner src/shadow_predictor src/dfaa_a
 .PHONY: demo test test-jazzy test-ros test-ros-sitl test-containers image typecheck bench docs results-data campaign sitl-campaign \
 	site-flights tune clean
 
-$(STAMP): requirements-dev.txt $(wildcard src/*/setup.py)
+# each venv in two steps: the libraries (requirements.txt, the union of the packages' dependencies), which
+# `make test` installs into both venvs at once, then the packages themselves, editable, one venv after the
+# other (both write the same egg-info folders in src/)
+$(VENV)/.libraries: requirements.txt requirements-dev.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -r requirements-dev.txt $(addprefix -e ,$(PKGS))
+	$(PY) -m pip install --quiet -r requirements.txt -r requirements-dev.txt
+	touch $@
+
+$(STAMP): $(VENV)/.libraries $(wildcard src/*/setup.py)
+	$(PY) -m pip install --quiet $(addprefix -e ,$(PKGS))
 	touch $@
 
 demo: $(STAMP)
 	$(VENV)/bin/glintguard demo --out out/demo
 
-# tools/test-all: ruff; the image built in the background; the real-time core tests beside the CPU-bound ones,
-# the numpy 1.26 run and mypy; then the rclpy tests; then the container tests
-test: $(STAMP) $(JSTAMP)
+# the venvs' libraries installed at once; then tools/test-all: ruff; the image built in the background; the
+# real-time core tests beside the CPU-bound ones, the numpy 1.26 run and mypy; then the rclpy tests; then the
+# container tests
+test:
+	$(MAKE) -j2 $(STAMP) $(JSTAMP)
 	bash tools/test-all
 
 $(TYPED)/.installed: requirements-typecheck.txt
@@ -55,10 +64,14 @@ typecheck: $(TYPED)/.installed
 
 # --system-site-packages: a ROS 2 installed for the system Python (apt's python3-*, or install-ros's pip
 # packages) is visible to this venv, whose numpy/scipy pins are Ubuntu 24.04's
-$(JSTAMP): requirements-dev.txt constraints-jazzy.txt $(wildcard src/*/setup.py)
+$(JAZZY)/.libraries: requirements.txt requirements-dev.txt constraints-jazzy.txt
 	$(PYTHON) -m venv --system-site-packages $(JAZZY)
 	$(JAZZY)/bin/python -m pip install --quiet --upgrade pip
-	$(JAZZY)/bin/python -m pip install --quiet -c constraints-jazzy.txt -r requirements-dev.txt $(addprefix -e ,$(PKGS))
+	$(JAZZY)/bin/python -m pip install --quiet -c constraints-jazzy.txt -r requirements.txt -r requirements-dev.txt
+	touch $@
+
+$(JSTAMP): $(JAZZY)/.libraries $(STAMP) $(wildcard src/*/setup.py)
+	$(JAZZY)/bin/python -m pip install --quiet -c constraints-jazzy.txt $(addprefix -e ,$(PKGS))
 	touch $@
 
 # the core tests under the Jazzy library versions (the wall-clock flights, whole simulated campaigns and
