@@ -21,7 +21,8 @@ def test_bridge_md_carries_the_summary_and_the_budget_rows_as_written():
 
 def test_bridge_md_carries_the_flights_with_the_margins_as_written():
     for summary in ("sitl-validation/summary.md", "sitl-validation/px4-alone/summary.md",
-                    "sitl-validation/physical-no-floor/summary.md", "sitl-validation/physical-exit-rule/summary.md"):
+                    "sitl-validation/physical-no-floor/summary.md", "sitl-validation/physical-exit-rule/summary.md",
+                    "sitl-validation/dense-exit-rule/summary.md"):
         assert (DATA.parent / summary).read_text().strip() in BRIDGE
 
 

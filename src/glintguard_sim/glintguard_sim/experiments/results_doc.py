@@ -55,9 +55,9 @@ PERCEPTION = {p: Result(f"results/physical-{p}", f"glintguard campaign --scenari
 ABLATION = Result("results/dfaa-ablation", "glintguard dfaa-ablation --runs 50 --seed 0", SIM)
 REAL = "the real ArduPilot Copter SITL and PX4 SITL (SIH) of ../shared/sitl"
 SITL = Result("sitl-campaign", "glintguard sitl-campaign --scenario dense,physical --runs 5 --seed 200", REAL)
-# the physical family again with the current planner (the exit rule), 10 unseen seeds per condition
-SITL_PHYSICAL = Result("sitl-validation/physical-exit-rule",
-                       "glintguard sitl-campaign --scenario physical --runs 10 --seed 550", REAL)
+# both families again with the current planner (the exit rule), 10 unseen seeds per condition
+SITL_CURRENT = {f: Result(f"sitl-validation/{f}-exit-rule", f"glintguard sitl-campaign --scenario {f} --runs 10 "
+                          f"--seed {seed}", REAL) for f, seed in (("dense", 560), ("physical", 550))}
 PERCEPTION_NAMES = {"world": "the whole river's raster", "camera": "the camera's footprint (a perfect detector)",
                     "image": "shadows segmented from rendered camera frames"}
 
@@ -183,9 +183,8 @@ def results_md(root: Path = DATA) -> str:
              *ablation_table(root), f"DFAA gains **{ablation_gain_pct(root):+.0f} %** effective data (valid water "
              "pixels per second) over the fixed-altitude flight.", "",
              "## Against the real autopilots", "", _source(SITL), "", *sitl_table(root),
-             f"The physical family again with the current planner (the exit rule), on "
-             f"{_seeds(SITL_PHYSICAL.runs(root))} unseen seeds per condition:", "",
-             _source(SITL_PHYSICAL), "", *sitl_table(root, SITL_PHYSICAL)]
+             "Both families again with the current planner (the exit rule), on further unseen seeds:", "",
+             *(line for r in SITL_CURRENT.values() for line in (_source(r), "", *sitl_table(root, r)))]
     return "\n".join(parts)
 
 
@@ -193,7 +192,10 @@ def readme_block(root: Path = DATA) -> str:
     camp = _group(CAMPAIGN.runs(root), "scenario", "algorithm")
     dense = {a: rs for (f, a), rs in camp.items() if f == "dense"}
     perception = {p: r.runs(root) for p, r in PERCEPTION.items()}
-    sitl, physical = SITL.runs(root), SITL_PHYSICAL.runs(root)
+    sitl = SITL.runs(root)
+    current = "; ".join(f"{f} {int(_col(rs, 'success').sum())} of {len(rs)} ({_seeds(rs)} seeds), worst clearance "
+                        f"{_col(rs, 'min_obstacle_distance_m').min():.1f} m"
+                        for f, rs in ((f, r.runs(root)) for f, r in SITL_CURRENT.items()))
     lines = [BEGIN, f"**In {SIM}** (`make campaign`), the dense family, {len(dense['ifds_mpc'])} seeds:", "",
              *_table(["", *FLIGHT_HEADER],
                      [[ALGORITHM_NAMES.get(a, a), *_flight_cells(rs)] for a, rs in dense.items()]),
@@ -203,10 +205,8 @@ def readme_block(root: Path = DATA) -> str:
              f"footprint and {_pct(perception['image'], 'success')} on shadows segmented from camera frames. DFAA "
              f"gains {ablation_gain_pct(root):+.0f} % effective data in the narrow family. **On the real "
              f"SITLs** (ArduPilot calm and in wind, PX4 calm): {int(_col(sitl, 'success').sum())} of {len(sitl)} "
-             f"dense and physical missions. {sitl_budget(root)} With the current planner, the physical family on "
-             f"{_seeds(physical)} further unseen seeds per condition: "
-             f"{int(_col(physical, 'success').sum())} of {len(physical)}, worst clearance "
-             f"{_col(physical, 'min_obstacle_distance_m').min():.1f} m. Every table: "
+             f"dense and physical missions. {sitl_budget(root)} With the current planner, on further unseen seeds: "
+             f"{current}. Every table: "
              f"[docs/results.md](docs/results.md).",
              END]
     return "\n".join(lines)

@@ -78,21 +78,29 @@ def _run(script: Path, scratch: Path, env: dict[str, str]) -> int:
     return int(found.group(1))
 
 
+def ardupilot_env(scratch: Path, instance: int = 0, wind: tuple[float, float, float] | None = None,
+                  speedup: int = 1, home: tuple[float, float, float] | None = None) -> dict[str, str]:
+    """run-sitl's environment, the wind's defaults file written into ``scratch``. Every path in it is
+    absolute: the SITL runs in its own directory, and a relative one (a campaign's ``--out out/...``)
+    makes ArduPilot panic on its defaults before it sends a heartbeat."""
+    scratch.mkdir(parents=True, exist_ok=True)
+    defaults = [(sitl_dir() / "ardupilot" / "copter.parm").resolve()]
+    if wind is not None:
+        defaults.append((scratch / "wind.parm").resolve())
+        defaults[-1].write_text(WIND_PARAMS.format(speed=wind[0], direction=wind[1], turbulence=wind[2]))
+    env = {"INSTANCE": str(instance), "SPEEDUP": str(speedup), "DEFAULTS": ",".join(map(str, defaults))}
+    if home is not None:
+        env["HOME_LOC"] = f"{home[0]:.7f},{home[1]:.7f},{home[2]:.2f},0"
+    return env
+
+
 def start_ardupilot(scratch: Path, instance: int = 0, wind: tuple[float, float, float] | None = None,
                     speedup: int = 1, home: tuple[float, float, float] | None = None) -> Sitl:
     """ArduCopter SITL; ``wind`` = (speed m/s, from direction deg, turbulence m/s) in an extra defaults file;
     ``home`` = (lat, lon, altitude AMSL) where it boots (run-sitl's HOME_LOC; default its own, Canberra)."""
-    root = sitl_dir() / "ardupilot"
-    scratch.mkdir(parents=True, exist_ok=True)
-    defaults = [str(root / "copter.parm")]
-    if wind is not None:
-        extra = scratch / "wind.parm"
-        extra.write_text(WIND_PARAMS.format(speed=wind[0], direction=wind[1], turbulence=wind[2]))
-        defaults.append(str(extra))
-    env = {"INSTANCE": str(instance), "SPEEDUP": str(speedup), "DEFAULTS": ",".join(defaults)}
-    if home is not None:
-        env["HOME_LOC"] = f"{home[0]:.7f},{home[1]:.7f},{home[2]:.2f},0"
-    pid = _run(root / "run-sitl", scratch, env)
+    scratch = scratch.resolve()
+    env = ardupilot_env(scratch, instance, wind, speedup, home)
+    pid = _run(sitl_dir() / "ardupilot" / "run-sitl", scratch, env)
     return Sitl("ardupilot", f"tcp:127.0.0.1:{5760 + 10 * instance}", pid, scratch)
 
 
@@ -113,6 +121,7 @@ def start_px4(scratch: Path, home: tuple[float, float, float] | None = None) -> 
     LON0, which in PX4 1.15 are integers in 1e-7 degrees (degrees there put the vehicle at 0 N 0 E); SIH has
     no home-altitude variable (SIH_LOC_H0, 32 m by default, stays: the bridge anchors to what PX4 reports)."""
     root = sitl_dir() / "px4"
+    scratch = scratch.resolve()
     scratch.mkdir(parents=True, exist_ok=True)
     env = {"PX4_DIST": str(px4_dist(scratch / "dist", root))}
     if home is not None:

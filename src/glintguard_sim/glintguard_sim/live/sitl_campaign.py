@@ -23,6 +23,7 @@ from __future__ import annotations
 import csv
 import json
 import queue
+import shutil
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from multiprocessing import Manager
@@ -68,10 +69,14 @@ class Flight:
 
 def fly_one(flight: Flight, out: Path, instance: int) -> dict:
     """One SITL boot, one ``fly``, the SITL stopped; the run's row. A flight whose folder already holds
-    a summary.json is not flown again (a campaign resumes where it stopped)."""
+    a summary.json is not flown again (a campaign resumes where it stopped), unless the autopilot never
+    flew it (``row_from_folder``'s error)."""
     folder = out / "flights" / flight.name
     if (folder / "summary.json").exists():
-        return row_from_folder(flight, folder)
+        row = row_from_folder(flight, folder)
+        if "error" not in row:
+            return row
+        shutil.rmtree(folder)
     folder.mkdir(parents=True, exist_ok=True)
     if flight.autopilot == "ardupilot":
         vehicle = sitl.start_ardupilot(folder / "sitl", instance, WIND[flight.condition])
@@ -90,8 +95,10 @@ def fly_one(flight: Flight, out: Path, instance: int) -> dict:
 def row_from_folder(flight: Flight, folder: Path) -> dict:
     """The run's row from a flight's folder: fly's summary.json and the model's error on its stream."""
     summary = json.loads((folder / "summary.json").read_text())
-    row = _row(flight) | {"wall_s": summary.get("wall_time_s")}
-    row.update({k: summary.get(k) for k in RUN_COLUMNS + EXTRA_COLUMNS if k in summary})
+    row = {k: summary.get(k) for k in RUN_COLUMNS + EXTRA_COLUMNS if k in summary}
+    row.update(_row(flight), wall_s=summary.get("wall_time_s"))  # which flight it was: the campaign's, not fly's
+    if summary.get("bridge_phase") == "failed":  # the autopilot never flew it (e.g. no heartbeat): not a result
+        row["error"] = summary.get("reason", "the bridge failed")
     if (folder / "targets.csv").stat().st_size > 100:
         err = error_report(CALIBRATED[flight.autopilot], *load(folder))
         row.update(model_rms_m=err["rms_m"], model_max_m=err["max_m"])
