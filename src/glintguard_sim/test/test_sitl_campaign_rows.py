@@ -41,3 +41,10 @@ def test_a_flown_mission_is_a_result_not_an_error(tmp_path):
     row = row_from_folder(Flight("px4", "calm", 1), _folder(tmp_path, {"autopilot": "px4", "success": True,
                                                                        "bridge_phase": "hold_mode"}))
     assert "error" not in row and row["success"] is True and row["autopilot"] == "px4"
+
+
+def test_a_mission_that_failed_after_flying_is_a_failure_kept_not_an_error_to_fly_again(tmp_path):
+    row = row_from_folder(Flight("ardupilot", "calm", 2), _folder(tmp_path, {
+        "autopilot": "ardupilot", "success": False, "bridge_phase": "failed", "path_length_m": 212.0,
+        "reason": "could not set and verify GUID_TIMEOUT"}))
+    assert "error" not in row and row["success"] is False

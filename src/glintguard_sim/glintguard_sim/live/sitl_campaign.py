@@ -97,8 +97,8 @@ def row_from_folder(flight: Flight, folder: Path) -> dict:
     summary = json.loads((folder / "summary.json").read_text())
     row = {k: summary.get(k) for k in RUN_COLUMNS + EXTRA_COLUMNS if k in summary}
     row.update(_row(flight), wall_s=summary.get("wall_time_s"))  # which flight it was: the campaign's, not fly's
-    if summary.get("bridge_phase") == "failed":  # the autopilot never flew it (e.g. no heartbeat): not a result
-        row["error"] = summary.get("reason", "the bridge failed")
+    if summary.get("bridge_phase") == "failed" and summary.get("path_length_m") is None:
+        row["error"] = summary.get("reason", "the bridge failed")  # never flown (e.g. no heartbeat): not a result
     if (folder / "targets.csv").stat().st_size > 100:
         err = error_report(CALIBRATED[flight.autopilot], *load(folder))
         row.update(model_rms_m=err["rms_m"], model_max_m=err["max_m"])
