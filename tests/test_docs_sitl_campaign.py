@@ -57,5 +57,3 @@ def test_the_planner_flies_with_the_committed_budget_s_margins():
             (m[f"{autopilot} calm"]["safety_margin_m"], m[f"{autopilot} calm"]["replan_distance_m"])
         assert replace(SimConfig(vehicle="point_mass"), vehicle=autopilot).margins == (margin, replan)
         assert replan < 0.5 * margin  # the re-anchor distance well under the margin
-
-

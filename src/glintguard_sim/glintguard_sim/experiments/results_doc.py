@@ -79,6 +79,12 @@ def _seeds(rows: list[dict]) -> int:
     return len({r["seed"] for r in rows})
 
 
+def _sitl_summary(family: str, rows: list[dict]) -> str:
+    """One real-SITL campaign in a phrase: successes, seeds, the worst clearance."""
+    return (f"{family} {int(_col(rows, 'success').sum())} of {len(rows)} ({_seeds(rows)} seeds), worst clearance "
+            f"{_col(rows, 'min_obstacle_distance_m').min():.1f} m")
+
+
 def _pct(rows: list[dict], name: str) -> str:
     return f"{100.0 * _col(rows, name).mean():.0f} %"
 
@@ -193,9 +199,7 @@ def readme_block(root: Path = DATA) -> str:
     dense = {a: rs for (f, a), rs in camp.items() if f == "dense"}
     perception = {p: r.runs(root) for p, r in PERCEPTION.items()}
     sitl = SITL.runs(root)
-    current = "; ".join(f"{f} {int(_col(rs, 'success').sum())} of {len(rs)} ({_seeds(rs)} seeds), worst clearance "
-                        f"{_col(rs, 'min_obstacle_distance_m').min():.1f} m"
-                        for f, rs in ((f, r.runs(root)) for f, r in SITL_CURRENT.items()))
+    current = "; ".join(_sitl_summary(family, r.runs(root)) for family, r in SITL_CURRENT.items())
     lines = [BEGIN, f"**In {SIM}** (`make campaign`), the dense family, {len(dense['ifds_mpc'])} seeds:", "",
              *_table(["", *FLIGHT_HEADER],
                      [[ALGORITHM_NAMES.get(a, a), *_flight_cells(rs)] for a, rs in dense.items()]),
