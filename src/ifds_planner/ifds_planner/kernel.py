@@ -27,6 +27,7 @@ from numba import njit
 from glintguard_common.river import TIE_M2, WHOLE_SEARCH_VERTICES
 from glintguard_common.superellipsoid import MIN_SEMI_AXIS_M
 from ifds_planner.critics import exit_floor
+from ifds_planner.plan import AT_REST_M2_S2
 
 EPS = 1e-9
 SQRT_EPS = math.sqrt(EPS)
@@ -179,7 +180,7 @@ def _steer(vx, vy, vz, psi0, dx, dy, dz, e):
     hd = math.sqrt(dx * dx + dy * dy)
     d = math.sqrt(hd * hd + dz * dz)
     dpsi = (math.atan2(dy, dx) - psi0 + np.pi) % (2.0 * np.pi) - np.pi
-    step = e.max_heading_step if h0 > 0.25 else np.pi  # a vehicle (nearly) at rest can take any heading
+    step = e.max_heading_step if h0 > AT_REST_M2_S2 else np.pi  # a vehicle (nearly) at rest can take any heading
     psi = psi0 + min(max(dpsi, -step), step)
     th_d = math.atan2(dz, hd)
     th = min(max(th_d, e.min_path_angle), e.max_path_angle)

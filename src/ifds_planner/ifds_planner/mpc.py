@@ -17,6 +17,12 @@ obstacles; the other obstacles keep their base side: the side chosen in an
 earlier cycle once the UAV came close (Γ < latch_gamma), else the natural
 side, away from the obstacle's centre as seen now.
 
+Viability (``ifds_planner.viability``, ``viability_horizon_s``): the window of N·ΔT = 2 s cannot
+see a pocket close, so each cycle a survival map over the perceived shadows and the water, 15 s
+ahead, says from where the UAV can still stay out; a candidate whose vehicle, braking to a stop from
+its window's end, can no longer stay out to the map's horizon is infeasible. The map is passed on
+to the escape, which ranks its commands by it.
+
 Fallback when every candidate is infeasible: the escape manoeuvre (``ifds_planner.escape``):
 constant commands in every direction and from a crawl to the top speed, rolled out for 5 s, the one
 that keeps the most clearance from the predicted shadows and then makes the most progress. It is
@@ -53,6 +59,7 @@ from ifds_planner.escape import Escape
 from ifds_planner.ifds import modulate
 from ifds_planner.plan import Candidates, PlannerStatus, PlanResult, predicted_step
 from ifds_planner.reference import Altitude, CenterlineField
+from ifds_planner.viability import Viability, ViabilityConfig
 
 
 @dataclass(frozen=True)
@@ -82,6 +89,7 @@ class MPCConfig:
     lookahead_m: tuple[float, ...] = (10.0, 20.0, 30.0)
     fallback_speed_scale: float = 0.5  # the heading fallback's speed (escape off)
     escape: bool = True  # the fallback is the escape manoeuvre (see module doc); False: the heading fallback
+    viability_horizon_s: float = 15.0  # a plan must leave a way to stay out this long (viability.py; 0: off)
     latch_gamma: float = 4.0  # an obstacle's passing side is remembered once Γ < this
     bank_constraint: bool = True  # the planned path stays over the water (critics.BankCritic; False: land allowed)
     bank_margin_m: float = 0.0  # … this far inside the banks
@@ -100,8 +108,8 @@ class MPCConfig:
             raise ValueError("ρ, σ and their candidate grids must be positive and non-empty")
         if not 0 < self.fallback_speed_scale <= 1 or self.max_obstacles < 1 or self.enumerated_sides < 0:
             raise ValueError("invalid fallback_speed_scale, max_obstacles or enumerated_sides")
-        if self.exit_speed_m_s < 0:
-            raise ValueError("exit_speed_m_s must be >= 0")
+        if self.exit_speed_m_s < 0 or self.viability_horizon_s < 0:
+            raise ValueError("exit_speed_m_s and viability_horizon_s must be >= 0")
 
 
 TIE = 1e-9  # relative: costs (or clearances) this close are equal (IfdsMpcPlanner.choose)
@@ -151,6 +159,9 @@ class IfdsMpcPlanner:
                                                      c.speed_scales)))
         self._kernel = CompiledCycle(self) if c.compiled else None
         self._escape = Escape(envelope, bank=(field.river, c.bank_margin_m) if c.bank_constraint else None)
+        grid = ViabilityConfig(horizon_s=max(c.viability_horizon_s, self._escape.config.horizon_s))
+        self._viability = (Viability(field.river if c.bank_constraint else None, envelope.max_speed, grid)
+                           if c.viability_horizon_s > 0 else None)
         self._grids: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._sides: dict[int, float] = {}
         self._last: np.ndarray | None = None
@@ -315,6 +326,12 @@ class IfdsMpcPlanner:
 
         params = self.candidates(state, obs)
         roll = self._checked(state, self.evaluate(state, obs, params, altitude), others)
+        survival = None
+        if self._viability is not None and len(obstacles):  # every obstacle: a far one may come within reach
+            survival = self._viability.survival(state.position, obstacles)
+            ends = survival.after_braking(roll.positions[:, -1], roll.velocities[:, -1],
+                                          self.config.horizon * self.envelope.dt, self.envelope.max_acceleration)
+            roll = replace(roll, cost=np.where(ends < survival.horizon_s - 1e-9, np.inf, roll.cost))
         cost = roll.cost
         best, feasible = self.choose(roll)
         scale = 1.0 if feasible else self.config.fallback_speed_scale
@@ -329,7 +346,8 @@ class IfdsMpcPlanner:
         if feasible:
             self._escape.reset()
         elif self.config.escape:
-            vel, path = self._escape.plan(state, near, self.field(state.position[None], altitude=altitude)[0])
+            vel, path = self._escape.plan(state, near, self.field(state.position[None], altitude=altitude)[0],
+                                          survival)
         else:  # fallback_speed_scale·V0, not of the current speed: repeated fallbacks must not stop the UAV
             vel = vel / max(float(np.linalg.norm(vel)), 1e-9) * (scale * env.cruise_speed)
         yaw = float(np.arctan2(vel[1], vel[0]))

@@ -58,6 +58,9 @@ class Planner(Protocol):
     def reset(self) -> None: ...
 
 
+AT_REST_M2_S2 = 0.25  # squared horizontal speed [m²/s²] below which the model takes any heading
+
+
 def steer_velocity(velocity: np.ndarray, desired: np.ndarray, max_heading_step: float,
                    min_path_angle: float, max_path_angle: float, max_speed_step: float
                    ) -> np.ndarray:
@@ -72,7 +75,7 @@ def steer_velocity(velocity: np.ndarray, desired: np.ndarray, max_heading_step: 
     psi0 = arctan2(vy, vx)
     dpsi = np.mod(arctan2(dy, dx) - psi0 + np.pi, 2.0 * np.pi) - np.pi
     # a vehicle (nearly) at rest can take any heading
-    step = np.where(h0 > 0.25, max_heading_step, np.pi)
+    step = np.where(h0 > AT_REST_M2_S2, max_heading_step, np.pi)
     psi = psi0 + np.clip(dpsi, -step, step)
     th = np.clip(arctan2(dz, hd), min_path_angle, max_path_angle)
     speed = np.clip(np.sqrt(hd * hd + dz * dz), speed0 - max_speed_step, speed0 + max_speed_step)

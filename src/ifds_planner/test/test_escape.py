@@ -8,6 +8,7 @@ from glintguard_common.river import River
 from glintguard_common.state import FlightEnvelope, UAVState
 from glintguard_common.superellipsoid import ObstacleArrays, SuperEllipsoid, gamma
 from ifds_planner.escape import Escape, EscapeConfig, clearance
+from ifds_planner.viability import SurvivalMap
 
 ENV = FlightEnvelope()  # V0 10 m/s, top speed 12 m/s, 4 m/s²
 AHEAD = np.array([10.0, 0.0, 0.0])  # the reference flow: along +x
@@ -160,3 +161,37 @@ def test_escape_config_refuses_a_stop_and_nonsense():
                 {"land_gain_m": -1.0}):
         with pytest.raises(ValueError):
             EscapeConfig(**bad)
+
+
+def test_a_reversal_by_a_stop_comes_to_rest_within_the_braking_distance_and_flies_back():
+    """Straight back from 10 m/s by a stop: at rest after v/a = 2.5 s and v²/2a = 12.5 m, within a
+    step of it, then along −x, never to the side; the crawl-turn reversal of the same command is
+    still ahead of its start after the 5 s."""
+    back = np.array([[-ENV.max_speed, 0.0, 0.0]])
+    pos, vel = Escape(ENV).rollout(uav(), back, stop=np.array([True]))
+    speed = np.linalg.norm(vel[0, :, :2], axis=1)
+    rest = int(np.argmax(vel[0, :, 0] <= 0.0))
+    assert rest * ENV.dt == pytest.approx(10.0 / ENV.max_acceleration, abs=2 * ENV.dt)
+    assert np.max(pos[0, :, 0]) == pytest.approx(100.0 + 12.5, abs=10.0 * ENV.dt)
+    assert np.all(np.diff(speed[:rest]) <= 1e-9) and np.max(np.abs(pos[0, :, 1])) < 1e-9
+    assert vel[0, -1, 0] < 0.0 and pos[0, -1, 0] < 100.0  # back past the start after 5 s
+    turned, _ = Escape(ENV).rollout(uav(), back)
+    assert turned[0, -1, 0] > 100.0
+
+
+def test_the_escape_stops_to_reverse_only_where_that_lasts_longer():
+    """A map on which everything ahead of x = 105 m is caught after 6 s: only a stop and a flight
+    back keeps out to the horizon, and the escape takes it; on an open map it turns at the crawl
+    or flies on, without a stop."""
+    cell, step = 2.0, 0.5
+    steps = np.full((31, 101, 101), 30, dtype=np.int16)
+    x = np.arange(101) * cell
+    for k in range(31):
+        steps[k][:, x > 105.0] = max(12 - k, -1)
+    trap = SurvivalMap(steps, np.array([0.0, -100.0]), cell, step)
+    no_shadows = ObstacleArrays.from_obstacles([])
+    velocity, path = Escape(ENV).plan(uav(), no_shadows, AHEAD, trap)
+    assert path[-1, 0] <= 105.0 and velocity[0] < 10.0
+    open_map = SurvivalMap(np.full_like(steps, 30), trap.origin, cell, step)
+    _, ahead = Escape(ENV).plan(uav(), no_shadows, AHEAD, open_map)
+    assert ahead[-1, 0] > 140.0
