@@ -35,6 +35,7 @@ ifds_planner:
       lookahead_m: [10.0, 20.0, 30.0]
       fallback_speed_scale: 0.5
       escape: true
+      viability_horizon_s: 15.0  # a plan must leave a way to stay out of the shadows this long (0: off)
       latch_gamma: 4.0
       bank_constraint: true  # the planned path stays over the water, bank_margin_m inside the banks (false: land allowed)
       bank_margin_m: 0.0

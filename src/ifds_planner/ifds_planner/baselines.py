@@ -125,11 +125,12 @@ class IFDSConfig:
 def ifds_only_planner(field: CenterlineField, envelope: FlightEnvelope,
                       config: IFDSConfig | None = None) -> IfdsMpcPlanner:
     """Reactive IFDS: fixed ρ, σ, natural side, one-step window, no optimisation, and the heading
-    fallback (the escape manoeuvre is a receding-horizon search: not reactive). From inside a margin
+    fallback (the escape manoeuvre and the survival map look seconds ahead: not reactive). From inside a margin
     its one step need only get no deeper: the MPC's exit rule (``MPCConfig.exit_speed_m_s``) costs this
     planner, which has no other candidate to take, a dense seed (docs/baselines.md)."""
     config = config or IFDSConfig()
-    mpc = replace(MPCConfig(), horizon=1, rho=config.rho, sigma=config.sigma, escape=False, exit_speed_m_s=0.0)
+    mpc = replace(MPCConfig(), horizon=1, rho=config.rho, sigma=config.sigma, escape=False, exit_speed_m_s=0.0,
+                  viability_horizon_s=0.0)
     planner = IfdsMpcPlanner(field, envelope, mpc, optimise=False)
     planner.name = "ifds"
     return planner
