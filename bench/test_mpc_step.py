@@ -1,7 +1,9 @@
 """Speed of one IFDS+MPC cycle, compiled (numba) and the numpy reference, in the same run.
 
 Targets (compiled): median ≤ 1 ms at N = 20 with 8 obstacles in range and all 48 candidates, ≤ 0.3 ms
-with no obstacle in range. Run with `make bench`; the grid shows the scaling in N and in K.
+with no obstacle in range, for the optimiser's cycle (the survival map off); the survival map
+(``ifds_planner.viability``, on in flight) ≤ 10 ms on its own. Run with `make bench`; the grid shows
+the scaling in N and in K.
 """
 
 import subprocess
@@ -17,7 +19,7 @@ from ifds_planner.mpc import IfdsMpcPlanner, MPCConfig
 from ifds_planner.reference import CenterlineField
 
 
-def setup(horizon: int, k: int, compiled: bool = True):
+def setup(horizon: int, k: int, compiled: bool = True, viability_horizon_s: float = 0.0):
     x = np.arange(0.0, 801.0, 2.0)
     river = River(np.stack((x, 15 * np.sin(x / 80)), axis=1), np.full(len(x), 50.0))
     rng = np.random.default_rng(0)
@@ -25,7 +27,8 @@ def setup(horizon: int, k: int, compiled: bool = True):
                           exponents=[1, 2, 2], yaw=rng.uniform(0, 3), velocity=[0, 0.5, 0], obstacle_id=i)
            for i in range(k)]
     arrays = ObstacleArrays.from_obstacles(obs).with_margin(6.0)
-    planner = IfdsMpcPlanner(CenterlineField(river), FlightEnvelope(), MPCConfig(horizon=horizon, compiled=compiled))
+    config = MPCConfig(horizon=horizon, compiled=compiled, viability_horizon_s=viability_horizon_s)
+    planner = IfdsMpcPlanner(CenterlineField(river), FlightEnvelope(), config)
     state = UAVState(0.0, [100.0, 0.0, 100.0], [10.0, 0.0, 0.0])
     assert len(planner._in_range(state.position, arrays)) == k
     return planner, state, arrays
@@ -64,9 +67,35 @@ def test_first_compiled_cycle(benchmark):
     assert max(seconds) <= 5.0, seconds
 
 
+@pytest.mark.parametrize("k", [8, 60])
+def test_survival_map(benchmark, target, k):
+    """The survival map alone (15 s in 30 layers of 2 m cells, the river's banks): what every cycle in
+    flight adds to the optimiser's. Target ≤ 10 ms with the bench's 8 obstacles and with 60, a crowded
+    reach of the physical family."""
+    planner, state, obs = setup(20, 8, viability_horizon_s=MPCConfig().viability_horizon_s)
+    if k > 8:
+        rng = np.random.default_rng(1)
+        obs = ObstacleArrays.from_obstacles([SuperEllipsoid(
+            center=[rng.uniform(50, 250), rng.uniform(-45, 45), 80], semi_axes=rng.uniform(3, 15, 3) + [0, 0, 50],
+            exponents=[1, 1, 1], yaw=rng.uniform(0, 3), velocity=[rng.uniform(-2, 2), rng.uniform(-2, 2), 0])
+            for _ in range(k)]).with_margin(6.0)
+    survival = benchmark(planner._viability.survival, state.position, obs)
+    assert survival.seconds(state.position, 0.0) <= survival.horizon_s
+    target(10e-3)
+
+
+def test_mpc_step_with_the_survival_map(benchmark):
+    """The whole cycle as flown: the optimiser and the survival map (no target of its own: the sum of
+    the two above)."""
+    planner, state, obs = setup(20, 8, viability_horizon_s=MPCConfig().viability_horizon_s)
+    result = benchmark(planner.plan, state, obs)
+    assert np.all(np.isfinite(result.setpoint.velocity))
+
+
 def test_escape_step(benchmark, target):
-    """One cycle of the escape manoeuvre alone (64 commands × 50 steps, 8 obstacles; numpy): what a
-    fallback cycle adds to the MPC's. Target ≤ 10 ms, a tenth of the 10 Hz period."""
+    """One cycle of the escape manoeuvre alone (64 commands, each reversal also by a stop: 128 × 50
+    steps, 8 obstacles; numpy): what a fallback cycle adds to the MPC's. Target ≤ 10 ms, a tenth of
+    the 10 Hz period."""
     from ifds_planner.escape import Escape
 
     _, state, obs = setup(20, 8)

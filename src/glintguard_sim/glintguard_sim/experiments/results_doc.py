@@ -52,12 +52,18 @@ SIM = "our simulator (the vehicle calibrated against the ArduPilot SITL)"
 CAMPAIGN = Result("results/campaign", "glintguard campaign --scenario dense,sparse --runs 50 --seed 0", SIM)
 PERCEPTION = {p: Result(f"results/physical-{p}", f"glintguard campaign --scenario physical --algorithms ifds_mpc "
                         f"--perception {p} --runs 50 --seed 500", SIM) for p in ("world", "camera", "image")}
+# the camera's footprint again on seeds no change was traced or tuned on (two 500–549 failures were traced)
+FRESH = Result("results/physical-camera-fresh", "glintguard campaign --scenario physical --algorithms ifds_mpc "
+               "--perception camera --runs 50 --seed 600", SIM)
 ABLATION = Result("results/dfaa-ablation", "glintguard dfaa-ablation --runs 50 --seed 0", SIM)
 REAL = "the real ArduPilot Copter SITL and PX4 SITL (SIH) of ../shared/sitl"
 SITL = Result("sitl-campaign", "glintguard sitl-campaign --scenario dense,physical --runs 5 --seed 200", REAL)
-# both families again with the current planner (the exit rule), 10 unseen seeds per condition
+# both families again with the exit rule (the planner before the survival map), 10 unseen seeds per condition
 SITL_CURRENT = {f: Result(f"sitl-validation/{f}-exit-rule", f"glintguard sitl-campaign --scenario {f} --runs 10 "
                           f"--seed {seed}", REAL) for f, seed in (("dense", 560), ("physical", 550))}
+# the physical seeds of SITL_CURRENT that failed (552, 555) and their neighbours, with the survival map
+SITL_MAP = Result("sitl-validation/physical-survival-map", "glintguard sitl-campaign --scenario physical --runs 4 "
+                  "--seed 552", REAL)
 PERCEPTION_NAMES = {"world": "the whole river's raster", "camera": "the camera's footprint (a perfect detector)",
                     "image": "shadows segmented from rendered camera frames"}
 
@@ -96,12 +102,13 @@ def _table(header: list[str], lines: list[list[str]]) -> list[str]:
 
 def _flight_cells(rows: list[dict]) -> list[str]:
     d = _col(rows, "min_obstacle_distance_m")
+    smooth = _col(rows, "smoothness")
     return [_pct(rows, "success"), _pct(rows, "collided"), f"{_col(rows, 'path_length_m').mean():.0f} m",
-            f"{_col(rows, 'smoothness').mean():.2f}", f"{d.mean():.1f} m", f"{d.min():.1f} m"]
+            f"{smooth.mean():.2f}", f"{np.median(smooth):.2f}", f"{d.mean():.1f} m", f"{d.min():.1f} m"]
 
 
-FLIGHT_HEADER = ["success", "entered a shadow", "path length", "smoothness S", "min distance to shadow (mean)",
-                 "(worst)"]
+FLIGHT_HEADER = ["success", "entered a shadow", "path length", "smoothness S", "(median)",
+                 "min distance to shadow (mean)", "(worst)"]
 
 
 def campaign_tables(root: Path) -> list[str]:
@@ -119,8 +126,9 @@ def campaign_tables(root: Path) -> list[str]:
 
 
 def perception_table(root: Path) -> list[str]:
-    return _table(["IFDS + MPC + DFAA perceives", *FLIGHT_HEADER],
-                  [[PERCEPTION_NAMES[p], *_flight_cells(r.runs(root))] for p, r in PERCEPTION.items()])
+    rows = [[f"{PERCEPTION_NAMES[p]}, seeds 500–549", *_flight_cells(r.runs(root))] for p, r in PERCEPTION.items()]
+    rows.append([f"{PERCEPTION_NAMES['camera']}, fresh seeds 600–649", *_flight_cells(FRESH.runs(root))])
+    return _table(["IFDS + MPC + DFAA perceives", *FLIGHT_HEADER], rows)
 
 
 def ablation_table(root: Path) -> list[str]:
@@ -184,13 +192,19 @@ def results_md(root: Path = DATA) -> str:
              "## The campaign: dense and sparse families, three algorithms", "", _source(CAMPAIGN), "",
              *campaign_tables(root),
              "## What the planner perceives: the physical family (tree and cloud shadows under a real sun)", "",
-             *(f"{_source(r)}  " for r in PERCEPTION.values()), "", *perception_table(root),
+             *(f"{_source(r)}  " for r in (*PERCEPTION.values(), FRESH)), "",
+             "Seeds 502 and 539 of 500–549 were traced to build the survival map (docs/design.md); no change was "
+             "traced or tuned on 600–649. A flight that stops to turn back costs S about 100 (a velocity through "
+             "zero), hence the median beside the mean.", "", *perception_table(root),
              "## DFAA: lowering the altitude in a narrow channel", "", _source(ABLATION), "",
              *ablation_table(root), f"DFAA gains **{ablation_gain_pct(root):+.0f} %** effective data (valid water "
              "pixels per second) over the fixed-altitude flight.", "",
              "## Against the real autopilots", "", _source(SITL), "", *sitl_table(root),
-             "Both families again with the current planner (the exit rule), on further unseen seeds:", "",
-             *(line for r in SITL_CURRENT.values() for line in (_source(r), "", *sitl_table(root, r)))]
+             "Both families again with the exit rule (the planner before the survival map), on further unseen "
+             "seeds:", "",
+             *(line for r in SITL_CURRENT.values() for line in (_source(r), "", *sitl_table(root, r))),
+             "The current planner (the survival map) on the physical seeds that failed above and their "
+             "neighbours:", "", _source(SITL_MAP), "", *sitl_table(root, SITL_MAP)]
     return "\n".join(parts)
 
 
@@ -203,14 +217,16 @@ def readme_block(root: Path = DATA) -> str:
     lines = [BEGIN, f"**In {SIM}** (`make campaign`), the dense family, {len(dense['ifds_mpc'])} seeds:", "",
              *_table(["", *FLIGHT_HEADER],
                      [[ALGORITHM_NAMES.get(a, a), *_flight_cells(rs)] for a, rs in dense.items()]),
-             f"On the `physical` family (50 unseen seeds, shadows seen only through the shadow predictor) IFDS + "
+             f"On the `physical` family (seeds 500–549, shadows seen only through the shadow predictor) IFDS + "
              f"MPC + DFAA reaches the goal without entering a shadow in {_pct(perception['world'], 'success')} of "
              f"flights on the whole river's raster, {_pct(perception['camera'], 'success')} in the camera's "
-             f"footprint and {_pct(perception['image'], 'success')} on shadows segmented from camera frames. DFAA "
+             f"footprint and {_pct(perception['image'], 'success')} on shadows segmented from camera frames; in the "
+             f"camera's footprint on 50 fresh seeds, {_pct(FRESH.runs(root), 'success')}. DFAA "
              f"gains {ablation_gain_pct(root):+.0f} % effective data in the narrow family. **On the real "
              f"SITLs** (ArduPilot calm and in wind, PX4 calm): {int(_col(sitl, 'success').sum())} of {len(sitl)} "
-             f"dense and physical missions. {sitl_budget(root)} With the current planner, on further unseen seeds: "
-             f"{current}. Every table: "
+             f"dense and physical missions. {sitl_budget(root)} With the exit rule, on further unseen seeds: "
+             f"{current}; with the survival map, the current planner, on the physical seeds that failed there "
+             f"and their neighbours: {_sitl_summary('physical', SITL_MAP.runs(root))}. Every table: "
              f"[docs/results.md](docs/results.md).",
              END]
     return "\n".join(lines)
@@ -229,7 +245,7 @@ def main(argv: list[str] | None = None) -> None:
     results again first (all, or those named; the real-SITL campaign is ``make sitl-campaign``'s)."""
     args = sys.argv[1:] if argv is None else argv
     if args and args[0] == "--rerun":
-        for result in (CAMPAIGN, *PERCEPTION.values(), ABLATION):
+        for result in (CAMPAIGN, *PERCEPTION.values(), FRESH, ABLATION):
             if len(args) == 1 or result.folder in args[1:]:
                 result.rerun(DATA)
         return
