@@ -75,3 +75,36 @@ def test_ekf_cycle_50_tracks(benchmark, target):
                                    rounds=200)
     assert len(confirmed) == 50 and len(tracker.tracks) == 50
     target(5e-3)
+
+
+def test_drift_match_of_a_frame(benchmark, target):
+    """The clouds' drift (shadow_predictor.drift): one frame matched against the frame 2 s before on a
+    river's 900 × 450 grid of 2 m cells, a 120 m × 90 m footprint (target ≤ 10 ms: 5 % of the
+    predictor's 200 ms period)."""
+    from shadow_predictor.drift import DriftEstimator
+
+    grid = Raster(np.ones((450, 900), dtype=bool), (0.0, 0.0), 2.0)
+    gx, gy = np.meshgrid(*grid.centres())
+    rng = np.random.default_rng(2)
+    centres, radii = rng.uniform((0.0, 350.0), (400.0, 550.0), (20, 2)), rng.uniform(8.0, 16.0, 20)
+
+    def frame(t: float) -> Raster:
+        shadow = np.zeros(grid.shape, dtype=bool)
+        for (cx, cy), r in zip(centres + np.array([1.5, -2.5]) * t, radii, strict=True):
+            shadow |= np.hypot(gx - cx, gy - cy) < r
+        looks = np.where(shadow, 100, 0).astype(np.int8)
+        looks[(np.abs(gx - 100.0 - 7.5 * t) > 60.0) | (np.abs(gy - 450.0) > 45.0)] = -1
+        return grid.like(looks)
+
+    old, new = frame(0.0), frame(2.0)
+
+    def match() -> DriftEstimator:
+        estimator = DriftEstimator(grid)
+        estimator.observe(old, 0.0)
+        estimator.measure()
+        estimator.observe(new, 2.0)
+        estimator.measure()
+        return estimator
+
+    assert len(benchmark(match)._measured) == 1
+    target(0.01)

@@ -20,3 +20,5 @@ shadow_predictor:
       horizon_s: 2.0
       recast_deg: 0.05
       observation_memory_s: 2.0
+      drift: {enabled: true, baseline_s: 2.0, max_speed_mps: 12.0, min_cells: 150, min_minority: 0.05,
+        min_correlation: 0.6, window: 15, min_measurements: 3, timeout_s: 10.0, min_sigma_mps: 0.3}

@@ -3,7 +3,9 @@
 Each cycle: terrain shadows (recast only when the sun has moved more than ``recast_deg``), cloud
 shadows at the cycle's time, and what the camera has observed (``observe``: its frames' latest look
 at every cell, ``memory``; or a whole-river mask given to ``step``) are united and cut to the water;
-the mask becomes super-ellipsoids (PCA), which update the EKF tracks; the confirmed tracks are the
+the mask becomes super-ellipsoids (PCA), which update the EKF tracks (with a DSM, the tracks of the
+shadows seen drifting also measure the clouds' common drift from the camera's frames, ``drift``:
+the DSM tells the terrain's shadows, which stay, from them); the confirmed tracks are the
 output, inflated for the planner's horizon, each with its kind (the source with most cells inside
 it: terrain, cloud or observed shadow) and covariance. At night everything is shadow: the output
 says ``night`` and has no obstacles (there is nothing to observe; the survey is refused then, ``site.SunPlace``).
@@ -16,9 +18,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from scipy.ndimage import binary_dilation
 
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import SuperEllipsoid
+from shadow_predictor.drift import DriftConfig, DriftEstimator
 from shadow_predictor.ellipsoids import ExtractionConfig, classify, extract_obstacles
 from shadow_predictor.memory import ObservationMemory
 from shadow_predictor.raster import Raster
@@ -26,6 +30,8 @@ from shadow_predictor.shadows import Cloud, ShadowField, cast_shadows, cloud_sha
 from shadow_predictor.site import PAPER_SITE
 from shadow_predictor.sun import SunPosition
 from shadow_predictor.tracking import ShadowTracker, TrackedObstacle, TrackerConfig
+
+DRIFTING = ("observed_shadow", "cloud_shadow")  # the kinds of shadow that drift with the clouds
 
 
 @dataclass(frozen=True)
@@ -35,6 +41,7 @@ class PredictorConfig:
     horizon_s: float = 2.0  # N·ΔT of the planner
     recast_deg: float = 0.05
     observation_memory_s: float = 2.0  # a camera frame's look at a cell counts this long (shadow_predictor.memory)
+    drift: DriftConfig = field(default_factory=DriftConfig)  # the clouds' drift from the frames (with a DSM)
 
     def __post_init__(self) -> None:
         if self.horizon_s < 0 or self.recast_deg <= 0 or self.observation_memory_s <= 0:
@@ -64,11 +71,29 @@ class ShadowPredictorCore:
         self._fits: dict[bytes, list[tuple]] = {}  # the last cycle's ellipses by component
         self.memory = ObservationMemory(water, self.config.observation_memory_s)
         self._observed_any = False
+        self.drift = DriftEstimator(water, self.config.drift) if dsm is not None and self.config.drift.enabled \
+            else None
+        self._fixed: tuple[ShadowField, np.ndarray] | None = None  # terrain field → cells that do not drift
 
     def observe(self, frame: Raster, t: float) -> None:
         """A camera frame on the water grid (−1 unknown, 0 sunlit, 100 shadow) taken at time t."""
         self.memory.observe(frame, t)
+        if self.drift is not None:
+            self.drift.observe(frame, t)
         self._observed_any = True
+
+    def _measure_drift(self, t: float, terrain: ShadowField) -> None:
+        """The clouds' drift from the frames (``shadow_predictor.drift``), as a velocity measurement of the
+        tracks that are not the terrain's. Land and the terrain's shadow, grown by two cells for the DSM's
+        error, are left out of the match: they do not drift."""
+        if self._fixed is None or self._fixed[0] is not terrain:
+            water = np.asarray(self.water.data, dtype=bool)
+            self._fixed = (terrain, ~water | binary_dilation(np.asarray(terrain.mask.data, dtype=bool),
+                                                              iterations=2))
+        self.drift.measure(self._fixed[1])
+        drift = self.drift.drift(t)
+        if drift is not None:
+            self.tracker.observe_drift(drift.velocity, drift.covariance, DRIFTING)
 
     def _terrain_shadow(self, sun: SunPosition) -> ShadowField | None:
         if self.dsm is None:
@@ -97,6 +122,8 @@ class ShadowPredictorCore:
         detections = extract_obstacles(shadow.mask, self.config.extraction, cache=self._fits)
         kinds = classify({k: shadows_on_water(self.water, v).mask for k, v in sources.items()}, detections)
         self.tracker.step(detections, kinds)
+        if self.drift is not None and terrain is not None:
+            self._measure_drift(t, terrain)
         return PredictorOutput(t, self.tracker.predicted_tracks(self.config.horizon_s), False, shadow)
 
 

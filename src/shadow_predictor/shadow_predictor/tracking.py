@@ -20,7 +20,10 @@ that shadow, born confirmed with its drift: a large shadow's split into ellipses
 changes from frame to frame, and its pieces nearest the UAV were otherwise
 tentative, unpublished, while the UAV flew at them. Other tracks are tentative
 until ``confirm_hits`` matches, and deleted after ``max_misses`` cycles
-without one; ids never repeat.
+without one; ids never repeat. ``observe_drift`` adds a second measurement, of the
+velocity alone, to the tracks of the shadows that drift with the clouds: the drift
+that ``shadow_predictor.drift`` measures from the camera's frames, which a
+footprint cutting the shadow does not bias as it biases the centroid.
 """
 
 from __future__ import annotations
@@ -37,6 +40,8 @@ from glintguard_common.superellipsoid import SuperEllipsoid, section_value
 
 H = np.zeros((4, 8))
 H[0, 0] = H[1, 1] = H[2, 4] = H[3, 5] = 1.0
+H_VELOCITY = np.zeros((2, 8))
+H_VELOCITY[0, 2] = H_VELOCITY[1, 3] = 1.0
 GATE = float(chi2.ppf(0.99, df=4))
 
 
@@ -101,6 +106,12 @@ class Track:
         z = np.array([obs.center[0], obs.center[1], obs.semi_axes[0], obs.semi_axes[1]])
         self.ekf.update(z, HJacobian=lambda x: H, Hx=lambda x: H @ x)
         self.last, self.kind, self.hits, self.misses = obs, kind, self.hits + 1, 0
+
+    def observe_velocity(self, velocity: np.ndarray, covariance: np.ndarray) -> None:
+        """A measurement of the drift velocity alone, z = [v_x, v_y] with covariance R (the reach's
+        cloud drift, ``shadow_predictor.drift``)."""
+        self.ekf.update(np.asarray(velocity, dtype=float), HJacobian=lambda x: H_VELOCITY,
+                        Hx=lambda x: H_VELOCITY @ x, R=np.asarray(covariance, dtype=float))
 
     def reanchor(self, obs: SuperEllipsoid, kind: str, cfg: TrackerConfig) -> None:
         """Take a detection outside the gate as this track's: centre and extent restart from it
@@ -175,6 +186,12 @@ class ShadowTracker:
                     track.inherit(parent, self.config.confirm_hits)
                 self.tracks.append(track)
         return [t for t in self.tracks if t.hits >= self.config.confirm_hits]
+
+    def observe_drift(self, velocity: np.ndarray, covariance: np.ndarray, kinds: tuple[str, ...]) -> None:
+        """Every track of one of ``kinds`` measures ``velocity`` as its drift (``Track.observe_velocity``)."""
+        for track in self.tracks:
+            if track.kind in kinds:
+                track.observe_velocity(velocity, covariance)
 
     def _reassociate(self, detections: list[SuperEllipsoid], kinds: list[str], sections: list[tuple],
                      matched_t: set[int], matched_d: set[int]) -> None:
