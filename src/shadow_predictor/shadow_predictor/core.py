@@ -22,7 +22,7 @@ from scipy.ndimage import binary_dilation
 
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import SuperEllipsoid
-from shadow_predictor.drift import DriftConfig, DriftEstimator
+from shadow_predictor.drift import Drift, DriftConfig, DriftEstimator
 from shadow_predictor.ellipsoids import ExtractionConfig, classify, extract_obstacles
 from shadow_predictor.memory import ObservationMemory
 from shadow_predictor.raster import Raster
@@ -54,6 +54,7 @@ class PredictorOutput:
     tracks: list[TrackedObstacle]
     night: bool
     shadow: ShadowField
+    drift: Drift | None = None  # the clouds' drift measured from the camera's frames, when known
 
     @property
     def obstacles(self) -> list[SuperEllipsoid]:
@@ -82,7 +83,7 @@ class ShadowPredictorCore:
             self.drift.observe(frame, t)
         self._observed_any = True
 
-    def _measure_drift(self, t: float, terrain: ShadowField) -> None:
+    def _measure_drift(self, t: float, terrain: ShadowField) -> Drift | None:
         """The clouds' drift from the frames (``shadow_predictor.drift``), as a velocity measurement of the
         tracks that are not the terrain's. Land and the terrain's shadow, grown by two cells for the DSM's
         error, are left out of the match: they do not drift."""
@@ -94,6 +95,7 @@ class ShadowPredictorCore:
         drift = self.drift.drift(t)
         if drift is not None:
             self.tracker.observe_drift(drift.velocity, drift.covariance, DRIFTING)
+        return drift
 
     def _terrain_shadow(self, sun: SunPosition) -> ShadowField | None:
         if self.dsm is None:
@@ -122,9 +124,8 @@ class ShadowPredictorCore:
         detections = extract_obstacles(shadow.mask, self.config.extraction, cache=self._fits)
         kinds = classify({k: shadows_on_water(self.water, v).mask for k, v in sources.items()}, detections)
         self.tracker.step(detections, kinds)
-        if self.drift is not None and terrain is not None:
-            self._measure_drift(t, terrain)
-        return PredictorOutput(t, self.tracker.predicted_tracks(self.config.horizon_s), False, shadow)
+        drift = self._measure_drift(t, terrain) if self.drift is not None and terrain is not None else None
+        return PredictorOutput(t, self.tracker.predicted_tracks(self.config.horizon_s), False, shadow, drift)
 
 
 @dataclass(frozen=True)

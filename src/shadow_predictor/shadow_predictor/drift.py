@@ -56,6 +56,14 @@ class Drift:
     covariance: np.ndarray  # (2, 2) [m²/s²]
 
 
+def drift_report(drift: Drift) -> str:
+    """One line for an operator: the drift's speed, the compass bearing it drifts toward, its σ."""
+    east, north = drift.velocity
+    toward = np.degrees(np.arctan2(east, north)) % 360.0
+    sigma = np.sqrt(np.max(np.linalg.eigvalsh(drift.covariance)))
+    return f"the clouds' shadows drift {np.hypot(east, north):.1f} ± {sigma:.1f} m/s toward {toward:03.0f}°"
+
+
 def _ncc(new: np.ndarray, new_ok: np.ndarray, old: np.ndarray, old_ok: np.ndarray,
          dy: int, dx: int) -> tuple[float, int, float]:
     """Normalised cross-correlation of ``new`` with ``old`` moved by (dy, dx) cells (moved[i, j] =

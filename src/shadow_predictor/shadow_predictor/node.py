@@ -29,6 +29,7 @@ from glintguard_common import node_params, topics
 from glintguard_common import ros_convert as rc
 from glintguard_common import ros_image as ri
 from shadow_predictor.core import PredictorNodeConfig
+from shadow_predictor.drift import drift_report
 from shadow_predictor.geojson import obstacles_geojson
 from shadow_predictor.raster import Raster
 from shadow_predictor.runtime import PredictorRuntime
@@ -74,6 +75,8 @@ class ShadowPredictorNode(Node):
                                                                                        kinds), rc.rclpy_types))
         if out.refusal:
             self.get_logger().error(f"the survey is refused: {out.refusal}", throttle_duration_sec=60.0)
+        if out.drift is not None:
+            self.get_logger().info(drift_report(out.drift), throttle_duration_sec=30.0)
 
 
 class ShadowSegmenterNode(Node):

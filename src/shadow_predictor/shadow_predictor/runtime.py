@@ -13,6 +13,7 @@ from glintguard_common.geodesy import GeoPoint
 from glintguard_common.river import River
 from glintguard_common.superellipsoid import ObstacleArrays
 from shadow_predictor.core import PredictorNodeConfig, build_predictor_core
+from shadow_predictor.drift import Drift
 from shadow_predictor.raster import Raster
 from shadow_predictor.site import Site, SunPlace
 
@@ -23,6 +24,7 @@ class PredictorTick:
     kinds: list[str]  # each one's source (e.g. "observed_shadow")
     covariance: np.ndarray  # (K, 3, 3): each track's horizontal position covariance (the vertical left 0)
     refusal: str  # why the survey cannot be flown at this instant ("" when it can)
+    drift: Drift | None = None  # the clouds' drift from the camera's frames (shadow_predictor.drift)
 
 
 class PredictorRuntime:
@@ -49,4 +51,4 @@ class PredictorRuntime:
         for k, tr in enumerate(out.tracks):
             cov[k, :2, :2] = tr.covariance[:2, :2]
         return PredictorTick(ObstacleArrays.from_obstacles(out.obstacles), [tr.kind for tr in out.tracks], cov,
-                             self.place.refusal(when))
+                             self.place.refusal(when), out.drift)

@@ -7,7 +7,7 @@ import pytest
 
 from glintguard_common.superellipsoid import SuperEllipsoid
 from shadow_predictor.core import PredictorConfig, ShadowPredictorCore
-from shadow_predictor.drift import DriftConfig, DriftEstimator
+from shadow_predictor.drift import Drift, DriftConfig, DriftEstimator, drift_report
 from shadow_predictor.raster import Raster
 from shadow_predictor.sun import SunPosition
 from shadow_predictor.tracking import ShadowTracker, TrackerConfig
@@ -86,6 +86,13 @@ def test_the_drift_is_forgotten_after_its_timeout():
     assert estimator.drift(7.8 + 5.1) is None
 
 
+@pytest.mark.parametrize(("velocity", "words"), [((3.0, 0.0), "3.0 ± 0.5 m/s toward 090°"),
+                                                ((0.0, -2.0), "2.0 ± 0.5 m/s toward 180°"),
+                                                ((-1.0, 1.0), "1.4 ± 0.5 m/s toward 315°")])
+def test_the_operators_report_gives_the_bearing_the_shadows_drift_toward(velocity, words):
+    assert drift_report(Drift(np.array(velocity), np.diag([0.25, 0.09]))).endswith(words)
+
+
 @pytest.mark.parametrize("bad", [dict(baseline_s=0.0), dict(window=0), dict(min_measurements=20),
                                  dict(min_minority=0.5), dict(min_correlation=1.5)])
 def test_bad_drift_configs_are_refused(bad):
@@ -122,6 +129,7 @@ def test_the_predictor_tracks_a_cut_cloud_shadow_with_its_drift():
             t = k / RATE_HZ
             core.observe(frame(t, centres, radii, velocity, 60.0 + 7.5 * t), t)
             out = core.step(t, SunPosition(180.0, 60.0))
+        assert (out.drift is not None) == enabled
         seen = list(out.obstacles)
         assert seen
         errors[enabled] = max(float(np.linalg.norm(o.velocity[:2] - velocity)) for o in seen)
