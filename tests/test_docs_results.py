@@ -27,7 +27,8 @@ def _rows(folder: str) -> list[dict]:
         return list(csv.DictReader(fh))
 
 
-@pytest.mark.parametrize("folder", [rd.CAMPAIGN.folder, *(r.folder for r in rd.PERCEPTION.values()), rd.FRESH.folder])
+@pytest.mark.parametrize("folder", [rd.CAMPAIGN.folder, *(r.folder for r in (*rd.PERCEPTION.values(), rd.FRESH,
+                                                                  *rd.UNSEEN.values()))])
 def test_every_success_counted_reached_the_goal_without_entering_a_shadow(folder):
     # the metric's definition (docs/metrics.md) checked on the raw rows: success = reached ∧ ¬collided
     for r in _rows(folder):

@@ -55,6 +55,9 @@ PERCEPTION = {p: Result(f"results/physical-{p}", f"glintguard campaign --scenari
 # the camera's footprint again on seeds no change was traced or tuned on (two 500–549 failures were traced)
 FRESH = Result("results/physical-camera-fresh", "glintguard campaign --scenario physical --algorithms ifds_mpc "
                "--perception camera --runs 50 --seed 600", SIM)
+# seeds no change was traced or tuned on (600–649 were, for the clouds' drift)
+UNSEEN = {p: Result(f"results/physical-{p}-unseen", f"glintguard campaign --scenario physical --algorithms ifds_mpc "
+                    f"--perception {p} --runs 50 --seed 650", SIM) for p in ("camera", "image")}
 ABLATION = Result("results/dfaa-ablation", "glintguard dfaa-ablation --runs 50 --seed 0", SIM)
 REAL = "the real ArduPilot Copter SITL and PX4 SITL (SIH) of ../shared/sitl"
 SITL = Result("sitl-campaign", "glintguard sitl-campaign --scenario dense,physical --runs 5 --seed 200", REAL)
@@ -128,6 +131,7 @@ def campaign_tables(root: Path) -> list[str]:
 def perception_table(root: Path) -> list[str]:
     rows = [[f"{PERCEPTION_NAMES[p]}, seeds 500–549", *_flight_cells(r.runs(root))] for p, r in PERCEPTION.items()]
     rows.append([f"{PERCEPTION_NAMES['camera']}, fresh seeds 600–649", *_flight_cells(FRESH.runs(root))])
+    rows += [[f"{PERCEPTION_NAMES[p]}, unseen seeds 650–699", *_flight_cells(r.runs(root))] for p, r in UNSEEN.items()]
     return _table(["IFDS + MPC + DFAA perceives", *FLIGHT_HEADER], rows)
 
 
@@ -192,9 +196,10 @@ def results_md(root: Path = DATA) -> str:
              "## The campaign: dense and sparse families, three algorithms", "", _source(CAMPAIGN), "",
              *campaign_tables(root),
              "## What the planner perceives: the physical family (tree and cloud shadows under a real sun)", "",
-             *(f"{_source(r)}  " for r in (*PERCEPTION.values(), FRESH)), "",
-             "Seeds 502 and 539 of 500–549 were traced to build the survival map (docs/design.md); no change was "
-             "traced or tuned on 600–649. A flight that stops to turn back costs S about 100 (a velocity through "
+             *(f"{_source(r)}  " for r in (*PERCEPTION.values(), FRESH, *UNSEEN.values())), "",
+             "Seeds 502 and 539 of 500–549 were traced to build the survival map, and the camera's failures 516, "
+             "527 and 536 of 500–549 and 637 of 600–649 to build the clouds' drift (docs/design.md); no change "
+             "was traced or tuned on 650–699. A flight that stops to turn back costs S about 100 (a velocity through "
              "zero), hence the median beside the mean.", "", *perception_table(root),
              "## DFAA: lowering the altitude in a narrow channel", "", _source(ABLATION), "",
              *ablation_table(root), f"DFAA gains **{ablation_gain_pct(root):+.0f} %** effective data (valid water "
@@ -221,7 +226,9 @@ def readme_block(root: Path = DATA) -> str:
              f"MPC + DFAA reaches the goal without entering a shadow in {_pct(perception['world'], 'success')} of "
              f"flights on the whole river's raster, {_pct(perception['camera'], 'success')} in the camera's "
              f"footprint and {_pct(perception['image'], 'success')} on shadows segmented from camera frames; in the "
-             f"camera's footprint on 50 fresh seeds, {_pct(FRESH.runs(root), 'success')}. DFAA "
+             f"camera's footprint on 50 fresh seeds, {_pct(FRESH.runs(root), 'success')}; on 50 seeds no change "
+             f"was traced or tuned on, {_pct(UNSEEN['camera'].runs(root), 'success')} in the camera's footprint and "
+             f"{_pct(UNSEEN['image'].runs(root), 'success')} on segmented frames. DFAA "
              f"gains {ablation_gain_pct(root):+.0f} % effective data in the narrow family. **On the real "
              f"SITLs** (ArduPilot calm and in wind, PX4 calm): {int(_col(sitl, 'success').sum())} of {len(sitl)} "
              f"dense and physical missions. {sitl_budget(root)} With the exit rule, on further unseen seeds: "
@@ -245,7 +252,7 @@ def main(argv: list[str] | None = None) -> None:
     results again first (all, or those named; the real-SITL campaign is ``make sitl-campaign``'s)."""
     args = sys.argv[1:] if argv is None else argv
     if args and args[0] == "--rerun":
-        for result in (CAMPAIGN, *PERCEPTION.values(), FRESH, ABLATION):
+        for result in (CAMPAIGN, *PERCEPTION.values(), FRESH, *UNSEEN.values(), ABLATION):
             if len(args) == 1 or result.folder in args[1:]:
                 result.rerun(DATA)
         return
