@@ -127,10 +127,8 @@ class DriftEstimator:
         if not both.any():
             return None
         reach = int(np.ceil(cfg.max_speed_mps * dt / self.grid.cell))
-        rows, cols = np.nonzero(both)
-        ny, nx = new.shape
-        crop = (slice(max(rows.min() - reach, 0), min(rows.max() + reach + 1, ny)),
-                slice(max(cols.min() - reach, 0), min(cols.max() + reach + 1, nx)))
+        rows, cols = np.flatnonzero(both.any(axis=1)), np.flatnonzero(both.any(axis=0))
+        crop = (slice(rows[0], rows[-1] + 1), slice(cols[0], cols[-1] + 1))  # every look lies inside
         a, a_ok = (new[crop] == SHADOW).astype(float), new_ok[crop]
         b, b_ok = (old[crop] == SHADOW).astype(float), old_ok[crop]
         if a_ok.sum() < cfg.min_cells or b_ok.sum() < cfg.min_cells:
