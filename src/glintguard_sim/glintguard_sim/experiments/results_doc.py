@@ -67,6 +67,9 @@ SITL_CURRENT = {f: Result(f"sitl-validation/{f}-exit-rule", f"glintguard sitl-ca
 # the physical seeds of SITL_CURRENT that failed (552, 555) and their neighbours, with the survival map
 SITL_MAP = Result("sitl-validation/physical-survival-map", "glintguard sitl-campaign --scenario physical --runs 4 "
                   "--seed 552", REAL)
+# the current planner on camera masks (the clouds' drift), physical seeds SITL_CURRENT flew on the world raster
+SITL_CAMERA = Result("sitl-validation/physical-camera", "glintguard sitl-campaign --scenario physical --perception "
+                     "camera --runs 4 --seed 550", REAL)
 PERCEPTION_NAMES = {"world": "the whole river's raster", "camera": "the camera's footprint (a perfect detector)",
                     "image": "shadows segmented from rendered camera frames"}
 
@@ -209,7 +212,9 @@ def results_md(root: Path = DATA) -> str:
              "seeds:", "",
              *(line for r in SITL_CURRENT.values() for line in (_source(r), "", *sitl_table(root, r))),
              "The current planner (the survival map) on the physical seeds that failed above and their "
-             "neighbours:", "", _source(SITL_MAP), "", *sitl_table(root, SITL_MAP)]
+             "neighbours:", "", _source(SITL_MAP), "", *sitl_table(root, SITL_MAP),
+             "The current planner in the camera's footprint (the clouds' drift), as a real flight perceives:", "",
+             _source(SITL_CAMERA), "", *sitl_table(root, SITL_CAMERA)]
     return "\n".join(parts)
 
 
@@ -233,7 +238,8 @@ def readme_block(root: Path = DATA) -> str:
              f"SITLs** (ArduPilot calm and in wind, PX4 calm): {int(_col(sitl, 'success').sum())} of {len(sitl)} "
              f"dense and physical missions. {sitl_budget(root)} With the exit rule, on further unseen seeds: "
              f"{current}; with the survival map, the current planner, on the physical seeds that failed there "
-             f"and their neighbours: {_sitl_summary('physical', SITL_MAP.runs(root))}. Every table: "
+             f"and their neighbours: {_sitl_summary('physical', SITL_MAP.runs(root))}; in the camera's footprint: "
+             f"{_sitl_summary('physical', SITL_CAMERA.runs(root))}. Every table: "
              f"[docs/results.md](docs/results.md).",
              END]
     return "\n".join(lines)
