@@ -22,9 +22,9 @@ from dataclasses import dataclass
 import numpy as np
 from skimage.registration import phase_cross_correlation
 
+from shadow_predictor.memory import SHADOW
 from shadow_predictor.raster import Raster
 
-SHADOW = 100  # a frame's shadow value (−1 unknown, 0 sunlit)
 MAD_TO_SIGMA = 1.4826  # σ of a normal distribution per median absolute deviation
 
 
